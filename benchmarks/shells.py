@@ -16,6 +16,7 @@ time per cell, and assembly over one sparse solve of the 32 x 32 Scordelis-Lo ro
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from typing import Any
 
@@ -42,7 +43,7 @@ from fem3d.shells.problems import (
     twisted_beam,
     twisted_beam_loads,
 )
-from hydrofoil import Laminate, OrthotropicMaterial, Ply, laminate_stiffness, load_case
+from hydrofoil import BeamClamp, Laminate, OrthotropicMaterial, Ply, laminate_stiffness, load_case
 
 
 def _table(
@@ -126,7 +127,8 @@ def foil_skin_vs_beam(report: BenchmarkReport) -> dict[str, Any]:
 
     case = load_case()
     section = analyze(section_from_case(case, include_core=False), case.section_mesh)
-    skin_only = case.replaced(core=None)
+    # beam theory's free-warping clamp: the shell is held at both ends, the end compliance covers the root alone
+    skin_only = case.replaced(core=None, beam=dataclasses.replace(case.beam, clamp=BeamClamp.FREE_WARPING))
     model = beam_from_case(skin_only, sections=section, k45_scale=1.0)
     beam = solve_linear(model, named_loads(model, skin_only, parse_load("tip-force:1@0.25")))
     laminate = case.laminates["skin"]

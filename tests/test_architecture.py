@@ -24,6 +24,9 @@ ALLOWED = {
     "coupling": {"hydrofoil", "beam1d", "fem3d", "bem", "coupling"},
 }
 HYDROFOIL_THIRD_PARTY = {"numpy", "scipy"}
+# optional sparse direct solvers of hydrofoil.sparse_solvers (shared by fem3d and the section's prism),
+# each imported inside a function and only when it is chosen: SuperLU (scipy) always works
+HYDROFOIL_OPTIONAL_SOLVERS = {"pypardiso", "sksparse", "sksparse_minimal"}
 
 
 def _imported_top_levels(path: Path) -> set[str]:
@@ -49,11 +52,13 @@ def test_dependency_direction(package: str) -> None:
 
 
 def test_hydrofoil_uses_numpy_and_scipy_only() -> None:
-    """The physical model stays light: standard library, numpy and scipy."""
+    """The physical model stays light: standard library, numpy and scipy (plus the optional solvers)."""
     stdlib = set(sys.stdlib_module_names)
     offenders = []
     for path in sorted((SOURCE / "hydrofoil").rglob("*.py")):
         extra = _imported_top_levels(path) - stdlib - HYDROFOIL_THIRD_PARTY - {"hydrofoil", "__future__"}
+        if path.name == "sparse_solvers.py":
+            extra -= HYDROFOIL_OPTIONAL_SOLVERS
         if extra:
             offenders.append(f"{path.relative_to(ROOT)} imports {sorted(extra)}")
     assert not offenders, "\n".join(offenders)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -18,7 +19,7 @@ from beam1d import (
 )
 from beam1d.section import analyze, bend_twist_corrected, section_from_case
 from beam_reference import closed_form_cantilever
-from hydrofoil import BeamSettings, load_case, net_upward_force, parse_load
+from hydrofoil import BeamClamp, BeamSettings, load_case, net_upward_force, parse_load
 
 
 @pytest.fixture(scope="module")
@@ -61,9 +62,12 @@ def test_bend_twist_ratio_equals_the_coupled_closed_form(case, section) -> None:
     where the beam interpolates linearly: against the closed form interpolated the same way between
     the element's nodes the tolerance is round-off (1e-8); against the exact closed form at the station
     it is the interpolation error, O(h^2) ~ 2e-4 for 40 elements (tolerance 1e-3). For information the
-    seed paper's Abaqus 1D gave 35.2 deg/m.
+    seed paper's Abaqus 1D gave 35.2 deg/m. The closed form is beam theory's: the beam here has beam
+    theory's free-warping clamp (the restrained one adds a rigid root motion,
+    tests/test_section_end_effects.py).
     """
     linear = BeamSettings(nonlinear=False)
+    case = case.replaced(beam=dataclasses.replace(case.beam, clamp=BeamClamp.FREE_WARPING))
     model = beam_from_case(case, sections=section)
     ratio = bend_twist_ratio(model, case, settings=linear)
     center = section.shear_center
@@ -95,7 +99,8 @@ def test_cli_structure_1d_record(case, section, capsys, tmp_path, monkeypatch) -
     """`foilfsi structure --model 1d --load ... --json` prints the keys of interfaces.md, the extras
     (K45 factor, bend-twist ratio, section time apart) and writes the VTU; the text form prints the
     bend-twist ratio. The section analysis is reused from the fixture (monkeypatched) to keep the
-    test fast; the record's numbers must equal the direct API's (same code path, exact)."""
+    test fast; the record's numbers must equal the direct API's (same code path; 1e-9: the command
+    computes its own end compliance of the clamp, whose multithreaded sparse solve repeats to ~1e-11)."""
     import beam1d.build
     from coupling.cli import main
     from coupling.commands.structure import _format
@@ -118,8 +123,8 @@ def test_cli_structure_1d_record(case, section, capsys, tmp_path, monkeypatch) -
         case.station_y,
         mid_chord_point(case, case.station_y),
     )
-    assert record["station"]["vertical_displacement_m"] == pytest.approx(direct.vertical_displacement, rel=1e-12)
-    assert record["station"]["twist_deg"] == pytest.approx(direct.twist_deg, rel=1e-12)
+    assert record["station"]["vertical_displacement_m"] == pytest.approx(direct.vertical_displacement, rel=1e-9)
+    assert record["station"]["twist_deg"] == pytest.approx(direct.twist_deg, rel=1e-9)
     assert record["bend_twist_ratio_deg_per_m"] > 0.0
     assert vtu.exists()
     assert "bend-twist ratio" in _format(record)

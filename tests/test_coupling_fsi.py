@@ -25,13 +25,13 @@ References and tolerances
 The 3D model runs on the coarse level (17 nodes per chord side, 16 span layers): under the same BEM
 loads its station response is within 1 % (displacement) and 2.2 % (twist) of the fine level's.
 
-Measured 1D/3D ratios of the station response (displacement / twist), with beam1d, fem3d and bem as
-merged on 2026-12-14 01:00: under identical BEM loads (the 1D run's converged loads) coarse
-1.064 / 1.070, medium 1.055 / 1.056, fine 1.057 / 1.058; coupled, coarse 1.082 / 1.090, medium
-1.071 / 1.075, fine 1.076 / 1.079. The coupling multiplies a structural ratio s by (1 - lambda) /
-(1 - s lambda) (lambda ~ 0.17 here), so a 5.7 % structural difference becomes about 7 % coupled: the
-7 % of the issue is not met at any 3D level with the structural models as they are. That test is a
-strict xfail; the test after it checks that the coupling adds nothing beyond this amplification.
+Measured 1D/3D ratios of the station response (displacement / twist) at alpha = 4 deg on the coarse
+level: with beam theory's free-warping clamp in the beam (before 2026-12-14) 1.064 / 1.070 under
+identical BEM loads and 1.082 / 1.090 coupled, outside the 7 %; with the case's restrained-warping
+clamp (`beam1d.section.end_effects`, the clamp's warping restraint computed from the section) 1.013 /
+1.033 under identical loads and 1.004 / 1.026 coupled. The coupling multiplies a structural ratio s
+by (1 - lambda_3) / (1 - lambda_1) (lambda ~ 0.17 here); the test after the 7 % one checks that the
+coupling adds nothing beyond this amplification.
 """
 
 from __future__ import annotations
@@ -116,11 +116,6 @@ def test_1d_and_3d_lift_agree(validation_runs) -> None:
     assert one.cl == pytest.approx(three.cl, rel=0.02)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="beam1d and fem3d differ by 5.5-7 % under the same BEM loads and the coupling amplifies that by "
-    "(1 - lambda) / (1 - s lambda): 8.2 / 9.0 % coupled on the coarse 3D level, 7.1 / 7.5 % on medium (docstring)",
-)
 def test_1d_and_3d_station_response_agree(validation_runs) -> None:
     one, three = validation_runs[BEAM], validation_runs[FOIL3D]
     w1, w3 = one.relative.vertical_displacement, three.relative.vertical_displacement

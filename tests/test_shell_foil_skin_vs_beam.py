@@ -16,9 +16,13 @@ this mesh: 1.3-1.9 % low for both, mostly from the root clamp and the tip diaphr
 skin's warping (and through the CAS lay-up its bend-twist coupling) where the Timoshenko beam has none.
 That restraint matters inside the span: at y = 0.6 m the shell twists 17-19 % less than the beam and at
 y = 1.2 m (next to the measuring station) 2.6-3.5 % more (benchmarks.shells reports these; not asserted).
+The beam therefore has beam theory's free-warping clamp here: the restraint of a hollow skin held at
+both ends is not what the beam's root end compliance represents (that covers the root alone).
 """
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import pytest
@@ -34,7 +38,7 @@ from fem3d.shells import (
     solve_static,
 )
 from fem3d.shells.problems import CellShape, foil_skin_mesh
-from hydrofoil import load_case, parse_load
+from hydrofoil import BeamClamp, load_case, parse_load
 
 CHORD_FRACTION = 0.25
 
@@ -43,7 +47,7 @@ CHORD_FRACTION = 0.25
 def beam_tip():
     case = load_case("ifremer-naca0015")
     section = analyze(section_from_case(case, include_core=False), case.section_mesh)
-    skin_only = case.replaced(core=None)
+    skin_only = case.replaced(core=None, beam=dataclasses.replace(case.beam, clamp=BeamClamp.FREE_WARPING))
     model = beam_from_case(skin_only, sections=section, k45_scale=1.0)
     loads = named_loads(model, skin_only, parse_load(f"tip-force:1@{CHORD_FRACTION}"))
     span = case.foil.span

@@ -10,10 +10,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from beam1d.model import BeamModel, beam_model, section_frames
+from beam1d.section.end_effects import EndCompliance
 from beam1d.section.properties import SectionProperties
 from hydrofoil.case import Case
 from hydrofoil.errors import InputError
 from hydrofoil.properties import section_summary
+from hydrofoil.settings import BeamClamp
 
 __all__ = ["beam_from_case", "mid_chord_point", "scaled_bend_twist"]
 
@@ -56,6 +58,7 @@ def beam_from_case(
     n_elements: int | None = None,
     sections: SectionProperties | Sequence[SectionProperties] | None = None,
     k45_scale: float | None = None,
+    end_compliance: EndCompliance | None = None,
 ) -> BeamModel:
     """The equivalent beam of a case, clamped at y = 0, along the sections' shear centres.
 
@@ -72,6 +75,10 @@ def beam_from_case(
     k45_scale
         Bend-twist correction factor (default ``case.beam.k45_scale``), applied to K45 about the
         shear centre.
+    end_compliance
+        The root clamp's warping restraint, used when ``case.beam.clamp`` is
+        ``BeamClamp.RESTRAINED_WARPING`` (default: `case_end_compliance` of the root section, a few
+        seconds); ignored for beam theory's ``FREE_WARPING`` clamp.
 
     Notes
     -----
@@ -110,6 +117,14 @@ def beam_from_case(
     nodes = np.array([foil.section_to_global(float(yi), c[None, :])[0] for yi, c in zip(y, node_centers, strict=True)])
     twist = np.radians(foil.twist_at(middle))
     chord_directions = np.column_stack([np.cos(twist), np.zeros(count), -np.sin(twist)])
+    clamp_time = 0.0
+    if case.beam.clamp is BeamClamp.RESTRAINED_WARPING and end_compliance is None:
+        from beam1d.section import case_end_compliance  # the prism solve (gmsh mesh, lazy)
+
+        clamp_start = time.perf_counter()
+        end_compliance = case_end_compliance(case)
+        clamp_time = time.perf_counter() - clamp_start
+    restraint = end_compliance if case.beam.clamp is BeamClamp.RESTRAINED_WARPING else None
     summaries = [section_summary(case, 0.0)] * count if prismatic else [section_summary(case, float(m)) for m in middle]
     return beam_model(
         nodes,
@@ -118,6 +133,7 @@ def beam_from_case(
         displaced_areas=np.array([s.area for s in summaries]),
         buoyancy_centers=np.array([s.centroid for s in summaries]),
         frames=section_frames(nodes, chord_directions),
+        end_compliance=restraint,
         info={
             "case": case.name,
             "n_elements": count,
@@ -126,5 +142,7 @@ def beam_from_case(
             "shear_center_m": centers[0].tolist(),
             "k45_scale": factor,
             "k45_uncorrected": float(per_element[0].stiffness_about(centers[0])[3, 4]),
+            "clamp": case.beam.clamp.value,
+            "clamp_time_s": clamp_time,
         },
     )

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from beam1d.section.end_effects import EndCompliance
 from beam1d.section.properties import SectionProperties
 from hydrofoil.errors import InputError
 
@@ -68,6 +69,11 @@ class BeamModel:
         Displaced (enclosed) section areas for buoyancy, m^2 (0: no buoyancy).
     buoyancy_centers : (n_elements, 2)
         (x, z) of the displaced areas' centroids in section coordinates, m.
+    root_compliance : (6, 6)
+        End compliance of the clamp about the root reference point (section order, element 0's
+        frame): the root moves rigidly by q = root_compliance @ R, R the root stress resultants
+        (`beam1d.section.end_compliance`: a clamp that also holds the section's warping). Zero (the
+        default) is beam theory's clamp.
     info
         Provenance recorded into outputs (section analysis, K45 correction, timings).
     """
@@ -80,6 +86,7 @@ class BeamModel:
     mass_centers: FloatArray
     displaced_areas: FloatArray
     buoyancy_centers: FloatArray
+    root_compliance: FloatArray = field(default_factory=lambda: np.zeros((6, 6)))
     info: dict = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
@@ -95,6 +102,7 @@ class BeamModel:
             "mass_centers": (n, 2),
             "displaced_areas": (n,),
             "buoyancy_centers": (n, 2),
+            "root_compliance": (6, 6),
         }
         for name, shape in arrays.items():
             value = np.asarray(getattr(self, name), dtype=float)
@@ -223,6 +231,7 @@ def beam_model(
     displaced_areas: ArrayLike | float = 0.0,
     buoyancy_centers: ArrayLike | None = None,
     frames: ArrayLike | None = None,
+    end_compliance: EndCompliance | None = None,
     info: dict | None = None,
 ) -> BeamModel:
     """A beam from its reference line and explicit section properties.
@@ -242,6 +251,9 @@ def beam_model(
         Centroids of the displaced areas in section coordinates (default: the mass centres).
     frames : (n_elements, 3, 3), optional
         Section frames (default `section_frames(nodes)`).
+    end_compliance
+        The clamp's warping restraint (`beam1d.section.end_compliance` of the root section); default
+        none: beam theory's clamp.
     info
         Provenance to record.
     """
@@ -268,6 +280,7 @@ def beam_model(
         mass_centers=mass_centers,
         displaced_areas=np.broadcast_to(np.asarray(displaced_areas, dtype=float), (n_elements,)).copy(),
         buoyancy_centers=centers,
+        root_compliance=np.zeros((6, 6)) if end_compliance is None else end_compliance.about(references[0]),
         info=dict(info or {}),
     )
 
@@ -280,6 +293,7 @@ def straight_beam(
     reference_point: ArrayLike | None = None,
     displaced_area: float = 0.0,
     buoyancy_center: ArrayLike | None = None,
+    end_compliance: EndCompliance | None = None,
     info: dict | None = None,
 ) -> BeamModel:
     """A straight beam along +y from y = 0 (clamp) to ``length``, through the sections' reference point.
@@ -301,5 +315,6 @@ def straight_beam(
         reference_points=point,
         displaced_areas=displaced_area,
         buoyancy_centers=buoyancy_center,
+        end_compliance=end_compliance,
         info=info,
     )

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import enum
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse
@@ -41,7 +41,15 @@ from beam1d.rotations import exp_map, hat, log_map
 from hydrofoil.errors import ConvergenceError, InputError
 from hydrofoil.settings import BeamSettings
 
-__all__ = ["BeamSolution", "Kinematics", "Predictor", "solve", "solve_linear", "solve_nonlinear"]
+__all__ = [
+    "BeamSolution",
+    "Kinematics",
+    "Predictor",
+    "clamp_corrected",
+    "solve",
+    "solve_linear",
+    "solve_nonlinear",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -96,6 +104,9 @@ class BeamSolution:
         increment norm; empty for the linear solve.
     time_s
         Wall time of the assembly and of the linear solves, s.
+    root_motion : (6,)
+        Rigid root translation (m) and rotation (rad), global components, from the clamp's end
+        compliance (`clamp_corrected`); zero for beam theory's clamp.
     """
 
     model: BeamModel
@@ -108,6 +119,7 @@ class BeamSolution:
     strains: FloatArray
     history: tuple[dict, ...] = ()
     time_s: dict = field(default_factory=dict, compare=False)
+    root_motion: FloatArray = field(default_factory=lambda: np.zeros(6))
 
     @property
     def positions(self) -> FloatArray:
@@ -137,6 +149,55 @@ class BeamSolution:
             element = forces[0]
             applied = self.loads.nodal_vector(self.rotations)[0]
         return element[:DOFS_PER_NODE] - applied
+
+
+def _section_vector(frame: FloatArray, vector: FloatArray) -> FloatArray:
+    """Global (x, y, z) components -> section order [along y, along x, along z] of a frame."""
+    local = frame.T @ vector
+    return local[[1, 0, 2]]
+
+
+def _root_motion(model: BeamModel, reactions: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Rigid root translation and rotation (global, m and rad) of a clamp with an end compliance."""
+    frame = model.frames[0]
+    resultants = -reactions  # the root section carries the applied loads: R_root = -reaction
+    section = np.concatenate([_section_vector(frame, resultants[:3]), _section_vector(frame, resultants[3:])])
+    motion = model.root_compliance @ section
+    to_global = np.array([1, 0, 2])  # section order -> frame-local (x, y, z)
+    return frame @ motion[:3][to_global], frame @ motion[3:][to_global]
+
+
+def clamp_corrected(solution: BeamSolution) -> BeamSolution:
+    """The solution moved rigidly by the clamp's end compliance (`BeamModel.root_compliance`).
+
+    The clamped beam's far field plus the rigid root motion q = C R_root is the far field of a clamp
+    that also holds the warping (`beam1d.section.end_effects`). The motion is applied about the root
+    node after the solve: exact for the linear solution; for the nonlinear one it neglects the turn of
+    the loads by the root rotation (below 1e-3 rad for the foils here, a relative change of that order
+    in a correction of a few per cent). Resultants and strains are unchanged; the reactions too, to
+    that order. A model without end compliance is returned unchanged.
+    """
+    model = solution.model
+    if not np.any(model.root_compliance):
+        return solution
+    translation, rotation = _root_motion(model, solution.reactions)
+    arms = solution.positions - model.nodes[0]
+    if solution.kinematics is Kinematics.LINEAR:
+        displacements = solution.displacements + translation + np.cross(rotation, model.nodes - model.nodes[0])
+        rotation_vectors = solution.rotation_vectors + rotation
+        rotations = np.asarray(exp_map(rotation_vectors), dtype=float)
+    else:
+        turn = np.asarray(exp_map(rotation), dtype=float)
+        displacements = model.nodes[0] + translation + arms @ turn.T - model.nodes
+        rotations = turn @ solution.rotations
+        rotation_vectors = np.asarray(log_map(rotations), dtype=float)
+    return replace(
+        solution,
+        displacements=displacements,
+        rotations=rotations,
+        rotation_vectors=rotation_vectors,
+        root_motion=np.concatenate([translation, rotation]),
+    )
 
 
 def _free_system(model: BeamModel, matrix: scipy.sparse.csr_matrix) -> scipy.sparse.csc_matrix:
@@ -173,7 +234,7 @@ def solve_linear(model: BeamModel, loads: BeamLoads | FloatArray) -> BeamSolutio
     midpoint = np.einsum("eij,ej->ei", linear_strain_matrix(model), element_dofs)
     resultants, strains = _section_results(model, np.einsum("eij,ej->ei", constitutive, midpoint))
     theta = nodal[:, 3:].copy()
-    return BeamSolution(
+    clamped = BeamSolution(
         model=model,
         loads=load_set,
         kinematics=Kinematics.LINEAR,
@@ -184,6 +245,7 @@ def solve_linear(model: BeamModel, loads: BeamLoads | FloatArray) -> BeamSolutio
         strains=strains,
         time_s={"assemble": assembled - start, "solve": solved - assembled},
     )
+    return clamp_corrected(clamped)
 
 
 def _as_loads(model: BeamModel, loads: BeamLoads | FloatArray) -> BeamLoads:
@@ -362,7 +424,7 @@ def solve_nonlinear(
         step_size, cuts = 0.5 * step_size, cuts + 1
     _, resultants = internal_forces(model, state.positions, state.rotations, constitutive)
     section_resultants, strains = _section_results(model, resultants)
-    return BeamSolution(
+    clamped = BeamSolution(
         model=model,
         loads=load_set,
         kinematics=Kinematics.NONLINEAR,
@@ -374,6 +436,7 @@ def solve_nonlinear(
         history=tuple(history),
         time_s=timing,
     )
+    return clamp_corrected(clamped)
 
 
 def solve(model: BeamModel, loads: BeamLoads | FloatArray, settings: BeamSettings | None = None) -> BeamSolution:

@@ -38,6 +38,7 @@ from hydrofoil.materials import (
 )
 from hydrofoil.properties import SectionSummary, net_upward_force, section_summary
 from hydrofoil.settings import (
+    BeamClamp,
     BeamSettings,
     BemSettings,
     CouplingSettings,
@@ -60,6 +61,7 @@ from hydrofoil.settings import (
 __all__ = [
     "DEFAULT_CASE",
     "AngleReference",
+    "BeamClamp",
     "BeamSettings",
     "BemSettings",
     "Case",

@@ -15,6 +15,7 @@ from hydrofoil.errors import InputError
 from hydrofoil.schema import TableReader
 
 __all__ = [
+    "BeamClamp",
     "BeamSettings",
     "BemSettings",
     "CouplingSettings",
@@ -108,6 +109,21 @@ def read_section_mesh_settings(table: TableReader) -> SectionMeshSettings:
 # --- beam1d: Timoshenko beam --------------------------------------------------------------------
 
 
+class BeamClamp(enum.Enum):
+    """The beam's root clamp.
+
+    FREE_WARPING
+        Beam theory's clamp: the root section's rigid motion is held, its warping is free.
+    RESTRAINED_WARPING
+        The physical clamp (and the 3D model's): every point of the root section is held. The beam
+        gets the root section's end compliance (`beam1d.section.end_compliance`), a rigid root motion
+        proportional to the root resultants that stiffens the root region.
+    """
+
+    FREE_WARPING = "free-warping"
+    RESTRAINED_WARPING = "restrained-warping"
+
+
 @dataclass(frozen=True)
 class BeamSettings:
     """The 1D equivalent beam.
@@ -127,6 +143,9 @@ class BeamSettings:
         Newton-Raphson convergence: out-of-balance load below this fraction of the applied load.
     max_iterations
         Newton-Raphson iterations allowed per load increment.
+    clamp
+        Root clamp model (`BeamClamp`): the warping restraint of a real clamp is about 5 % of the
+        default foil's response at the laser station.
     """
 
     n_elements: int = 40
@@ -135,6 +154,7 @@ class BeamSettings:
     k45_scale: float = 1.0
     newton_tolerance: float = 1e-9
     max_iterations: int = 30
+    clamp: BeamClamp = BeamClamp.RESTRAINED_WARPING
 
 
 def read_beam_settings(table: TableReader) -> BeamSettings:
@@ -146,6 +166,7 @@ def read_beam_settings(table: TableReader) -> BeamSettings:
         k45_scale=table.number("k45_scale", 1.0, minimum=0.0, maximum=2.0),
         newton_tolerance=table.number("newton_tolerance", 1e-9, minimum=0.0, maximum=1e-2, exclusive_minimum=True),
         max_iterations=table.integer("max_iterations", 30, minimum=1, maximum=1000),
+        clamp=table.choice("clamp", BeamClamp, BeamClamp.RESTRAINED_WARPING),
     )
     table.finish()
     return settings

@@ -2,11 +2,12 @@
 
 Build a `Section` (a `Contour`, a `hydrofoil` `Skin` and an optional core; `section_from_case` does it
 for a case), then `analyze(section, settings) -> SectionProperties` (gmsh mesh + Giavotto/BECAS warping
-solve). `bend_twist_corrected` applies the case's K45 factor. Lower level: `mesh_section` and
+solve). `bend_twist_corrected` applies the case's K45 factor; `end_compliance` (`case_end_compliance`) is
+the warping restraint of a clamp, from the section extruded into a prism. Lower level: `mesh_section` and
 `analyze_mesh` for hand-made meshes (`SectionMesh`).
 """
 
-from beam1d.section.analysis import analyze, bend_twist_corrected, case_section_properties
+from beam1d.section.analysis import analyze, bend_twist_corrected, case_end_compliance, case_section_properties
 from beam1d.section.contour import (
     Contour,
     circle_contour,
@@ -15,6 +16,7 @@ from beam1d.section.contour import (
     polyline_contour,
     rectangle_contour,
 )
+from beam1d.section.end_effects import EndCompliance, PrismSettings, end_compliance
 from beam1d.section.mesh import ElementGroup, ElementKind, SectionMesh, global_stiffness, mesh_quality_errors
 from beam1d.section.meshing import CORE_AXES, mesh_section
 from beam1d.section.model import Section, section_from_case, solid_section, uniform_skin
@@ -28,6 +30,8 @@ __all__ = [
     "Contour",
     "ElementGroup",
     "ElementKind",
+    "EndCompliance",
+    "PrismSettings",
     "Section",
     "SectionMesh",
     "SectionProperties",
@@ -36,9 +40,11 @@ __all__ = [
     "analyze_mesh",
     "becas_stiffness_order",
     "bend_twist_corrected",
+    "case_end_compliance",
     "case_section_properties",
     "circle_contour",
     "contour_from_profile",
+    "end_compliance",
     "global_stiffness",
     "mesh_quality_errors",
     "mesh_section",

@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 
+from beam1d.section.end_effects import EndCompliance, PrismSettings, end_compliance
 from beam1d.section.meshing import mesh_section
 from beam1d.section.model import Section, section_from_case
 from beam1d.section.properties import SectionProperties, reference_transformation
@@ -16,7 +17,7 @@ from hydrofoil.case import Case
 from hydrofoil.errors import InputError
 from hydrofoil.settings import SectionMeshSettings
 
-__all__ = ["analyze", "bend_twist_corrected", "case_section_properties"]
+__all__ = ["analyze", "bend_twist_corrected", "case_end_compliance", "case_section_properties"]
 
 
 def analyze(section: Section, settings: SectionMeshSettings | None = None) -> SectionProperties:
@@ -98,3 +99,23 @@ def case_section_properties(case: Case, y: float = 0.0, *, include_core: bool = 
     """
     section = section_from_case(case, y, include_core=include_core)
     return bend_twist_corrected(analyze(section, case.section_mesh), case.beam.k45_scale)
+
+
+#: the prism's section mesh is the case's coarsened this much (573 instead of 1319 elements on the
+#: default foil): the station response then changes by < 0.05 % of it against the case's own mesh
+#: and by 0.1 % against a 3001-element mesh (benchmarks.section); the prism costs ~2 s instead of 14 s
+PRISM_MESH_COARSENING = 0.25
+
+
+def case_end_compliance(case: Case, y: float = 0.0, settings: PrismSettings | None = None) -> EndCompliance:
+    """The end compliance of a case's section at span station y (default the root clamp), m/N, rad/(N m).
+
+    The section is meshed with ``case.section_mesh.refined(PRISM_MESH_COARSENING)`` and extruded into
+    the prism of `beam1d.section.end_effects`; ``info`` records the mesh and the time.
+    """
+    start = time.perf_counter()
+    mesh = mesh_section(section_from_case(case, y), case.section_mesh.refined(PRISM_MESH_COARSENING))
+    result = end_compliance(mesh, settings, check=False)
+    info = {**result.info, "section": case.name, "y_m": float(y), "mesh_coarsening": PRISM_MESH_COARSENING}
+    info["time_s"] = {**result.info["time_s"], "mesh_and_prism": time.perf_counter() - start}
+    return dataclasses.replace(result, info=info)

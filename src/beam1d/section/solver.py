@@ -43,6 +43,7 @@ GXBeam.jl, src/section.jl (byuflowlab): the corrected right-hand side (C' - C) d
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sparse
@@ -53,7 +54,14 @@ from beam1d.section.mesh import ElementKind, SectionMesh, mesh_quality_errors
 from beam1d.section.properties import SectionProperties
 from hydrofoil.errors import InputError
 
-__all__ = ["BECAS_ORDER", "analyze_mesh", "becas_stiffness_order"]
+__all__ = [
+    "BECAS_ORDER",
+    "WarpingSolver",
+    "WarpingSystem",
+    "analyze_mesh",
+    "assemble_warping_system",
+    "becas_stiffness_order",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -203,6 +211,101 @@ def _mass_properties(mesh: SectionMesh) -> tuple[float, FloatArray, FloatArray, 
     return float(mass), centre, moments, float(area)
 
 
+@dataclass(frozen=True)
+class WarpingSystem:
+    """The assembled warping equations of a section mesh, in scaled units (module docstring).
+
+    Lengths are divided by ``length`` (the mesh extent) and stiffnesses by ``modulus`` (the largest
+    element modulus). ``coordinates`` (n_nodes, 2) are the scaled BECAS (X, Y) = (z, x) of the nodes;
+    each node carries the warping DOFs (u_X, u_Y, u_Z) at 3 * node + (0, 1, 2).
+    """
+
+    e: sparse.csc_matrix
+    c: sparse.csc_matrix
+    m: sparse.csc_matrix
+    r: FloatArray
+    l: FloatArray
+    a: FloatArray
+    coordinates: FloatArray
+    length: float
+    modulus: float
+
+    @property
+    def n_dofs(self) -> int:
+        """Three warping displacements per node."""
+        return self.e.shape[0]
+
+    def rigid_modes(self) -> FloatArray:
+        """The six rigid motions of the section (n_dofs, 6) for [U_X, U_Y, U_Z, phi_X, phi_Y, phi_Z].
+
+        Column k is the nodal displacement field of a unit translation or rotation about the scaled
+        origin: u_X = U_X - phi_Z Y, u_Y = U_Y + phi_Z X, u_Z = U_Z + phi_X Y - phi_Y X.
+        """
+        node_x, node_y = self.coordinates[:, 0], self.coordinates[:, 1]
+        modes = np.zeros((self.n_dofs, 6))
+        modes[0::3, 0] = 1.0
+        modes[1::3, 1] = 1.0
+        modes[2::3, 2] = 1.0
+        modes[2::3, 3] = node_y
+        modes[2::3, 4] = -node_x
+        modes[0::3, 5] = -node_y
+        modes[1::3, 5] = node_x
+        return modes
+
+
+def assemble_warping_system(mesh: SectionMesh) -> WarpingSystem:
+    """Assemble E, C, M, R, L, A of a section mesh in scaled units (batched over each element group)."""
+    length = float(np.ptp(mesh.nodes, axis=0).max())
+    coordinates = mesh.nodes[:, ::-1] / length
+    modulus = max(float(np.abs(np.diagonal(group.stiffness, axis1=1, axis2=2)).max()) for group in mesh.groups)
+    assembly = _Assembly(3 * mesh.n_nodes)
+    for group in mesh.groups:
+        q = group.stiffness[:, _GLOBAL_TO_INTERNAL][:, :, _GLOBAL_TO_INTERNAL] / modulus
+        assembly.add_group(coordinates[group.connectivity], group.connectivity, q, group.kind)
+    e, c, m = assembly.sparse_matrices()
+    return WarpingSystem(e, c, m, assembly.r, assembly.l, assembly.a, coordinates, length, modulus)
+
+
+class WarpingSolver:
+    """The factorised saddle-point system [[E, D], [D', 0]] of a `WarpingSystem` and its solutions."""
+
+    def __init__(self, system: WarpingSystem) -> None:
+        self.system = system
+        # rigid-mode constraints, scaled to the stiffness so the saddle-point system stays balanced
+        constraint_scale = float(np.mean(np.abs(system.e.diagonal())))
+        d = sparse.csc_matrix(constraint_scale * system.rigid_modes())
+        saddle = sparse.bmat([[system.e, d], [d.T, None]], format="csc")
+        try:
+            # symmetric mode: diagonal pivots in a fill-reducing symmetric order, which puts the dense
+            # constraint rows last (off-diagonal pivoting would destroy the ordering, 50x the fill)
+            self._factor = sparse_linalg.splu(
+                saddle, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
+            )
+        except RuntimeError as error:  # exactly singular: a mechanism the checks did not catch
+            raise InputError("section mesh", f"the warping system is singular ({error}); check the mesh") from None
+
+    def _solve(self, rhs: FloatArray) -> FloatArray:
+        padded = np.vstack([rhs, np.zeros((6, rhs.shape[1]))])
+        return self._factor.solve(padded)[: self.system.n_dofs]
+
+    def saint_venant(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """X (n_dofs, 6), dX (n_dofs, 6) and Y (6, 6): warping and strains per unit scaled resultant."""
+        system = self.system
+        c, r, l, a = system.c, system.r, system.l, system.a
+        z_columns = self._solve(r)  # K0^-1 [R; 0]
+        schur = a - r.T @ z_columns
+        tangent = np.zeros((6, 6))
+        tangent[3, 1] = 1.0  # M_X' = F_Y
+        tangent[4, 0] = -1.0  # M_Y' = -F_X
+        d_y = np.linalg.solve(schur, tangent)
+        d_x = -z_columns @ d_y
+        rhs_u = (c.T @ d_x - c @ d_x) + l @ d_y
+        w1 = self._solve(rhs_u)
+        y = np.linalg.solve(schur, np.eye(6) - l.T @ d_x - r.T @ w1)
+        x = w1 - z_columns @ y
+        return x, d_x, y
+
+
 def analyze_mesh(mesh: SectionMesh, check: bool = True) -> SectionProperties:
     """The 6x6 compliance, centres and mass of a meshed section.
 
@@ -230,57 +333,12 @@ def analyze_mesh(mesh: SectionMesh, check: bool = True) -> SectionProperties:
         problems = mesh_quality_errors(mesh)
         if problems:
             raise InputError("section mesh", "; ".join(problems))
-    if mesh.n_elements == 0:
-        raise InputError("section mesh", "the mesh has no elements")
-    # scaled BECAS coordinates (X, Y) = (z, x) / length
-    length = float(np.ptp(mesh.nodes, axis=0).max())
-    coordinates = mesh.nodes[:, ::-1] / length
-    modulus = max(float(np.abs(np.diagonal(group.stiffness, axis1=1, axis2=2)).max()) for group in mesh.groups)
-    n_dofs = 3 * mesh.n_nodes
-    assembly = _Assembly(n_dofs)
-    for group in mesh.groups:
-        q = group.stiffness[:, _GLOBAL_TO_INTERNAL][:, :, _GLOBAL_TO_INTERNAL] / modulus
-        assembly.add_group(coordinates[group.connectivity], group.connectivity, q, group.kind)
-    e, c, m = assembly.sparse_matrices()
-    r, l, a = assembly.r, assembly.l, assembly.a
+    system = assemble_warping_system(mesh)
     assembled = time.perf_counter()
-
-    # rigid-mode constraints, scaled to the stiffness so the saddle-point system stays balanced
-    node_x, node_y = coordinates[:, 0], coordinates[:, 1]
-    index = np.arange(mesh.n_nodes)
-    d_rows = np.concatenate(
-        [3 * index, 3 * index + 1, 3 * index + 2, 3 * index + 2, 3 * index + 2, 3 * index, 3 * index + 1]
-    )
-    d_cols = np.repeat([0, 1, 2, 3, 4, 5, 5], mesh.n_nodes)
-    d_values = np.concatenate([np.ones(3 * mesh.n_nodes), node_y, -node_x, -node_y, node_x])
-    constraint_scale = float(np.mean(np.abs(e.diagonal())))
-    d = sparse.coo_matrix((constraint_scale * d_values, (d_rows, d_cols)), shape=(n_dofs, 6)).tocsc()
-    saddle = sparse.bmat([[e, d], [d.T, None]], format="csc")
-    try:
-        # symmetric mode: diagonal pivots in a fill-reducing symmetric order, which puts the dense
-        # constraint rows last (off-diagonal pivoting would destroy the ordering, 50x the fill)
-        factor = sparse_linalg.splu(
-            saddle, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
-        )
-    except RuntimeError as error:  # exactly singular: a mechanism the checks did not catch
-        raise InputError("section mesh", f"the warping system is singular ({error}); check the mesh") from None
+    solver = WarpingSolver(system)
     factorised = time.perf_counter()
-
-    def solve(rhs: FloatArray) -> FloatArray:
-        padded = np.vstack([rhs, np.zeros((6, rhs.shape[1]))])
-        return factor.solve(padded)[:n_dofs]
-
-    z_columns = solve(r)  # K0^-1 [R; 0]
-    schur = a - r.T @ z_columns
-    tangent = np.zeros((6, 6))
-    tangent[3, 1] = 1.0  # M_X' = F_Y
-    tangent[4, 0] = -1.0  # M_Y' = -F_X
-    d_y = np.linalg.solve(schur, tangent)
-    d_x = -z_columns @ d_y
-    rhs_u = (c.T @ d_x - c @ d_x) + l @ d_y
-    w1 = solve(rhs_u)
-    y = np.linalg.solve(schur, np.eye(6) - l.T @ d_x - r.T @ w1)
-    x = w1 - z_columns @ y
+    x, d_x, y = solver.saint_venant()
+    e, c, m, r, l, a = system.e, system.c, system.m, system.r, system.l, system.a
     ex, cdx = e @ x, c @ d_x
     compliance = (
         x.T @ ex
@@ -295,6 +353,8 @@ def analyze_mesh(mesh: SectionMesh, check: bool = True) -> SectionProperties:
     )
     compliance = 0.5 * (compliance + compliance.T)
     solved = time.perf_counter()
+    length, modulus = system.length, system.modulus
+    n_dofs = system.n_dofs
 
     # back to physical units: strains are dimensionless, curvatures 1/length; forces modulus length^2
     scale = np.array([1.0, 1.0, 1.0, 1.0 / length, 1.0 / length, 1.0 / length]) / length

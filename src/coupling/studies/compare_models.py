@@ -23,7 +23,7 @@ from coupling.studies.comparison import ModelFields, ModelOutcome, SurfaceState
 from hydrofoil.case import Case
 from hydrofoil.errors import InputError
 from hydrofoil.loads import LoadCase
-from hydrofoil.settings import MeshLevel
+from hydrofoil.settings import BeamClamp, MeshLevel
 
 __all__ = [
     "FluidSolve",
@@ -98,11 +98,16 @@ class ModelRunner:
     sections
         Section properties of each case (name -> one per beam element, root first).
     section_times
-        Seconds spent in the section analyses of each case.
+        Seconds spent in the section stage of each case: the section analyses and, for the
+        restrained-warping clamp, the root section's end compliance (also in ``clamp_times``).
+    end_compliances
+        The root clamp's end compliance of each case (None for beam theory's clamp).
     """
 
     sections: dict[str, list[Any]] = field(default_factory=dict)
     section_times: dict[str, float] = field(default_factory=dict)
+    end_compliances: dict[str, Any] = field(default_factory=dict)
+    clamp_times: dict[str, float] = field(default_factory=dict)
     _beams: dict[str, Any] = field(default_factory=dict)
     _foils: dict[tuple[str, MeshLevel], Any] = field(default_factory=dict)
     _prepared: dict[tuple[str, str, MeshLevel], Any] = field(default_factory=dict)
@@ -157,6 +162,14 @@ class ModelRunner:
                 y = np.linspace(0.0, case.foil.span, count + 1)
                 stations = 0.5 * (y[:-1] + y[1:])
             analysed = [analyze(section_from_case(case, float(s)), case.section_mesh) for s in stations]
+            analysed_time = time.perf_counter() - start
+            restraint = None
+            if case.beam.clamp is BeamClamp.RESTRAINED_WARPING:
+                from beam1d.section import case_end_compliance
+
+                restraint = case_end_compliance(case)
+            self.end_compliances[case.name] = restraint
+            self.clamp_times[case.name] = time.perf_counter() - start - analysed_time
             self.section_times[case.name] = time.perf_counter() - start
             self.sections[case.name] = analysed * count if case.foil.is_prismatic else analysed
         return self.sections[case.name]
@@ -174,6 +187,8 @@ class ModelRunner:
         return {
             **root,
             "time_s": self.section_times[case.name],
+            "clamp_time_s": self.clamp_times[case.name],
+            "clamp": case.beam.clamp.value,
             "n_analyses": len(stations),
             "stations": [_section_entry(p, y) for y, p in stations] if len(stations) > 1 else [],
             "k45_scale": case.beam.k45_scale,
@@ -182,13 +197,14 @@ class ModelRunner:
     # --- 1D beam ---------------------------------------------------------------------------------
 
     def beam(self, case: Case) -> tuple[Any, float]:
-        """The case's beam model (cached) and the seconds it took to build (section analysis excluded)."""
+        """The case's beam model (cached) and the seconds it took to build (section stage excluded)."""
         if case.name not in self._beams:
             from beam1d import beam_from_case
 
             sections = self.section_properties(case)
             start = time.perf_counter()
-            self._beams[case.name] = (beam_from_case(case, sections=sections), time.perf_counter() - start)
+            model = beam_from_case(case, sections=sections, end_compliance=self.end_compliances[case.name])
+            self._beams[case.name] = (model, time.perf_counter() - start)
         return self._beams[case.name]
 
     def _beam_outcome(
@@ -245,6 +261,7 @@ class ModelRunner:
             "kinematics": solution.kinematics.value,
             "time_s": {
                 "section": self.section_times.get(case.name, 0.0),
+                "clamp": self.clamp_times.get(case.name, 0.0),
                 "build": build_time,
                 "solve": solve_time,
                 "total": build_time + solve_time,

@@ -1,0 +1,211 @@
+"""The warping restraint of a clamp (`beam1d.section.end_effects`) against closed forms, and its use by the beam.
+
+References
+----------
+V. Z. Vlasov, "Thin-walled elastic beams", 2nd ed. (1961), ch. V; the cantilever under a tip torque with
+the warping held at the clamp twists by T / (G J) (L - tanh(mu L) / mu), mu = sqrt(G J / (E Gamma)), so
+far from the clamp the restraint is a rigid rotation -T / (G J mu) (also S. P. Timoshenko & J. M.
+Gere, "Theory of elastic stability" (1961) §5.2 for the same equation). For a doubly symmetric I
+section Gamma = t b^3 h^2 / 24 (flange width b, thickness t, flange centre distance h).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from beam1d import (
+    beam_from_case,
+    mid_chord_point,
+    named_loads,
+    solve_linear,
+    solve_nonlinear,
+    station_response,
+    straight_beam,
+)
+from beam1d.section import (
+    ElementGroup,
+    ElementKind,
+    EndCompliance,
+    PrismSettings,
+    SectionMesh,
+    analyze_mesh,
+    circle_contour,
+    end_compliance,
+    global_stiffness,
+    mesh_section,
+    solid_section,
+)
+from beam_reference import closed_form_cantilever
+from hydrofoil import BeamClamp, InputError, SectionMeshSettings, isotropic_material, load_case, parse_load
+
+STEEL = isotropic_material("steel", 2.0e11, 0.3, 7800.0)
+
+
+def _i_section_mesh(width: float, depth: float, wall: float, material) -> SectionMesh:
+    """Doubly symmetric I section (flanges and web of thickness ``wall``), one quadrilateral per wall
+    thickness on a square grid of side ``wall``."""
+    xs = np.arange(-width / 2, width / 2 + 1e-12, wall)
+    zs = np.arange(-depth / 2, depth / 2 + 1e-12, wall)
+    grid_x, grid_z = np.meshgrid(xs, zs, indexing="ij")
+    index = np.arange(grid_x.size).reshape(grid_x.shape)
+    centre_x, centre_z = np.meshgrid(0.5 * (xs[:-1] + xs[1:]), 0.5 * (zs[:-1] + zs[1:]), indexing="ij")
+    inside = (np.abs(centre_z) >= depth / 2 - wall) | (np.abs(centre_x) <= wall / 2)
+    i, k = np.nonzero(inside)
+    quads = np.stack([index[i, k], index[i + 1, k], index[i + 1, k + 1], index[i, k + 1]], axis=1)
+    used = np.unique(quads)
+    renumbered = np.full(grid_x.size, -1)
+    renumbered[used] = np.arange(len(used))
+    nodes = np.column_stack([grid_x.ravel(), grid_z.ravel()])[used]
+    group = ElementGroup(
+        ElementKind.QUAD4, renumbered[quads], global_stiffness(material, np.eye(3)), material.density, 0
+    )
+    return SectionMesh(nodes, (group,))
+
+
+def test_vlasov_restrained_torsion_of_an_i_beam() -> None:
+    """Vlasov: the clamp of a 100 x 100 x 5 mm steel I beam cuts the twist by T / (G J mu).
+
+    G J is the section analysis's own (within 1.2 % of the thin-walled sum b t^3 / 3); E Gamma is
+    Vlasov's. Tolerance 2 %: the thin-walled theory neglects the wall thickness in Gamma (t / b = 5 %
+    enters squared through the flange inertia about the web, < 0.5 %) and the flanges' shear
+    deformation in their plane (E t b^2 mu^2 / (12 k G t) ~ 0.7 %); measured 0.6 % with the 6 m prism
+    (9.6 decay lengths; the far field is rigid to 2e-3). The restraint acts on torsion alone: the
+    torque moves nothing else and no force or bending moment twists the root.
+    """
+    width = depth = 0.1
+    wall = 0.005
+    mesh = _i_section_mesh(width, depth, wall, STEEL)
+    properties = analyze_mesh(mesh)
+    center = properties.shear_center
+    torsion = properties.stiffness_about(center)[3, 3]
+    shear_modulus = STEEL.e1 / (2 * (1 + STEEL.nu12))
+    assert torsion == pytest.approx(shear_modulus * (2 * width + depth - wall) * wall**3 / 3, rel=0.012)
+    warping_constant = wall * width**3 * (depth - wall) ** 2 / 24
+    mu = np.sqrt(torsion / (STEEL.e1 * warping_constant))
+    restraint = end_compliance(mesh, PrismSettings(length=60.0, n_elements=80, first_element=0.05))
+    assert restraint.rigidity_error < 5e-3
+    compliance = restraint.about(center)
+    assert compliance[3, 3] == pytest.approx(-1.0 / (torsion * mu), rel=0.02)
+    others = np.delete(np.arange(6), 3)
+    assert np.abs(compliance[others, 3]).max() < 1e-3 * abs(compliance[3, 3])  # torque -> only twist
+    # a twist from a bending moment (x) length would be a coupling the symmetric section does not have
+    assert np.abs(compliance[3, 4:]).max() * depth < 1e-3 * abs(compliance[3, 3])
+
+
+def test_warping_free_section_has_no_restraint_under_moments() -> None:
+    """A solid circle of a material with nu = 0 does not warp under torque (Saint-Venant) nor deform
+    in its plane under bending or tension (plane sections stay plane and undistorted): holding the
+    root section then changes nothing, so the moment and axial-force columns vanish (to 1e-6 of the
+    rotation a moment causes over one radius). Only the shear forces warp the section."""
+    radius = 0.05
+    material = isotropic_material("nu-free", 7.0e10, 0.0, 2700.0)
+    mesh = mesh_section(
+        solid_section(circle_contour(radius), material),
+        SectionMeshSettings(skin_element_size=radius / 8, core_element_size=radius / 8),
+    )
+    properties = analyze_mesh(mesh)
+    restraint = end_compliance(mesh, PrismSettings(length=6.0, n_elements=12, first_element=0.1))
+    bending = properties.compliance[4, 4] * radius  # rotation per unit moment over one radius
+    assert np.abs(restraint.matrix[:, [0, 3, 4, 5]]).max() < 1e-6 * bending
+    assert np.abs(restraint.matrix[:, [1, 2]]).max() > 1e-3 * bending * radius  # shear warping is held
+
+
+def test_prism_settings_refuse_bad_values() -> None:
+    with pytest.raises(InputError, match=r"prism\.length"):
+        PrismSettings(length=0.1)
+    with pytest.raises(InputError, match=r"prism\.n_elements"):
+        PrismSettings(n_elements=1)
+    with pytest.raises(InputError, match=r"prism\.first_element"):
+        PrismSettings(length=4.0, n_elements=4, first_element=2.0)
+
+
+def test_beam_with_end_compliance_is_the_clamped_beam_moved_rigidly() -> None:
+    """A straight cantilever under a tip force and torque: with an end compliance C its far field is the
+    closed-form clamped cantilever (`closed_form_cantilever`, exact for this element) plus the rigid
+    motion q = C R of the root, R the root resultants (force and moment of the tip loads about the
+    root). Linear: to round-off; nonlinear under small loads: to the geometric nonlinearity (1e-4)."""
+    mesh = _i_section_mesh(0.1, 0.1, 0.005, STEEL)
+    section = analyze_mesh(mesh)
+    # an arbitrary full (non-symmetric) end compliance, of the size a clamp gives
+    generator = np.random.default_rng(7)
+    scale = np.abs(np.diag(section.compliance_about(section.shear_center))) * 0.05
+    matrix = -np.diag(scale) + 0.2 * generator.standard_normal((6, 6)) * np.sqrt(np.outer(scale, scale))
+    center = section.shear_center
+    restraint = EndCompliance(matrix=matrix, rigidity_error=0.0)
+    length = 2.0
+    beam = straight_beam(length, 20, section, end_compliance=restraint)
+    force = np.array([0.0, 0.0, 50.0])
+    torque = np.array([0.0, 20.0, 0.0])
+    nodal = np.zeros((beam.n_nodes, 6))
+    nodal[-1, :3], nodal[-1, 3:] = force, torque
+    linear = solve_linear(beam, nodal)
+    y = beam.nodes[:, 1]
+    displacement, rotation = closed_form_cantilever(section.compliance_about(center), length, y, force, torque)
+    # root resultants in section order [y, x, z] about the root node: R = sum F, sum (r - r0) x F + M
+    moment = torque + np.cross(np.array([0.0, length, 0.0]), force)
+    resultants = np.concatenate([force[[1, 0, 2]], moment[[1, 0, 2]]])
+    motion = restraint.about(center) @ resultants
+    translation, turn = motion[:3][[1, 0, 2]], motion[3:][[1, 0, 2]]
+    arms = beam.nodes - beam.nodes[0]
+    expected = displacement + translation + np.cross(turn, arms)
+    np.testing.assert_allclose(linear.displacements, expected, atol=1e-12 * np.abs(expected).max())
+    np.testing.assert_allclose(linear.rotation_vectors, rotation + turn, atol=1e-12 * np.abs(rotation).max())
+    np.testing.assert_allclose(linear.root_motion, np.concatenate([translation, turn]), rtol=1e-12)
+    nonlinear = solve_nonlinear(beam, nodal * 1e-3)
+    np.testing.assert_allclose(nonlinear.displacements, 1e-3 * expected, atol=1e-4 * 1e-3 * np.abs(expected).max())
+    free = straight_beam(length, 20, section)
+    assert not np.any(free.root_compliance)
+    np.testing.assert_allclose(solve_linear(free, nodal).displacements, displacement, atol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def case():
+    return load_case()
+
+
+def test_default_foil_clamp_stiffens_by_about_five_percent(case) -> None:
+    """The seed paper's foil: the restrained-warping clamp (the case default) lowers the station
+    response of the linear beam under the reference load (weight and buoyancy) by 5.2 % (displacement)
+    and 3.9 % (twist) against beam theory's clamp; the 3D model measured 5.9 / 5.9 % (3D vs the
+    free-warping beam, issue 6), of which 1.7 % is the 3D model's own flexibility under a tip force
+    (free-warping 3D clamp). Range [3, 7] %: what the physical argument fixes is the sign and the size,
+    a root region of ~ a quarter chord. The end compliance is negative definite on the bending and
+    torsion block (the clamp only stiffens), and its far field is rigid (the prism was long enough)."""
+    linear = dataclasses.replace(case.beam, nonlinear=False)
+    restrained = case.replaced(beam=linear)
+    free = case.replaced(beam=dataclasses.replace(linear, clamp=BeamClamp.FREE_WARPING))
+    beam = beam_from_case(restrained)
+    assert beam.info["clamp"] == "restrained-warping"
+    assert np.all(np.linalg.eigvalsh(0.5 * (beam.root_compliance[3:, 3:] + beam.root_compliance[3:, 3:].T)) < 0)
+    classical = beam_from_case(free)
+    assert not np.any(classical.root_compliance)
+    point = mid_chord_point(case, case.station_y)
+    loads = named_loads(beam, case, parse_load("reference"))
+    held = station_response(solve_linear(beam, loads), case.station_y, point)
+    beam_theory = station_response(solve_linear(classical, loads), case.station_y, point)
+    displacement_drop = 1.0 - held.vertical_displacement / beam_theory.vertical_displacement
+    twist_drop = 1.0 - held.twist / beam_theory.twist
+    print(f"restrained-warping clamp: displacement -{100 * displacement_drop:.2f} %, twist -{100 * twist_drop:.2f} %")
+    assert 0.03 < displacement_drop < 0.07
+    assert 0.03 < twist_drop < 0.07
+
+
+def test_end_compliance_about_another_point_moves_forces_and_motions_rigidly() -> None:
+    """`EndCompliance.about(P)`: resultants about P are moved to the origin (M_O = M_P + (P - O) x F),
+    the root motion found there is moved back (u_P = u_O + theta x (P - O)); section order [y, x, z]."""
+    generator = np.random.default_rng(3)
+    restraint = EndCompliance(matrix=generator.standard_normal((6, 6)), rigidity_error=0.0)
+    point = np.array([0.07, -0.02])  # (x, z)
+    offset = np.array([point[0], 0.0, point[1]])  # global (x, y, z)
+    to_section = [1, 0, 2]
+    force, moment = generator.standard_normal(3), generator.standard_normal(3)  # global, about P
+    resultants_origin = np.concatenate([force[to_section], (moment + np.cross(offset, force))[to_section]])
+    motion = restraint.matrix @ resultants_origin
+    translation, turn = motion[:3][to_section], motion[3:][to_section]  # back to global order
+    expected = np.concatenate([(translation + np.cross(turn, offset))[to_section], turn[to_section]])
+    np.testing.assert_allclose(
+        restraint.about(point) @ np.concatenate([force[to_section], moment[to_section]]), expected, rtol=1e-12
+    )
