@@ -11,6 +11,12 @@ Each level runs in a fresh process so its peak resident memory is its own; the r
 elements, time (mesh + assembly + solve) and peak memory per level, and the terms of the coarsest
 level within 0.2 % of the finest (the converged level) against the finest. Timings on a shared
 machine are inflated; the ratio finest / converged is measured in the same run.
+
+Clamp (`beam1d.section.end_effects`): Vlasov's restrained torsion of a steel I beam, and on the
+default foil the drop of the linear beam's station displacement and twist (reference load) that the
+restrained-warping clamp gives, for the default prism (case mesh coarsened x 0.25, 3 chords, 10
+elements) against a longer, finer prism and against the case's own section mesh (``--quick``: the
+first two), with the prism's DOFs, time and peak memory.
 """
 
 from __future__ import annotations
@@ -122,10 +128,82 @@ def _accuracy(report: BenchmarkReport) -> None:
     report.add_case("default_foil_skin_K45_vs_thin_walled", float(classical[1, 2]), float(closed[1, 2]), "N m^2")
 
 
+def clamp_variant(coarsening: float, length: float, n_elements: int, first_element: float) -> dict:
+    """Station response drop from the restrained-warping clamp with one prism (run in a child process)."""
+    import dataclasses
+
+    from beam1d import beam_from_case, mid_chord_point, named_loads, solve_linear, station_response
+    from beam1d.section import PrismSettings, analyze, end_compliance, mesh_section, section_from_case
+    from hydrofoil import BeamClamp, load_case, parse_load
+
+    case = load_case()
+    linear = dataclasses.replace(case.beam, nonlinear=False)
+    sections = analyze(section_from_case(case), case.section_mesh)
+    mesh = mesh_section(section_from_case(case), case.section_mesh.refined(coarsening))
+    start = time.perf_counter()
+    restraint = end_compliance(mesh, PrismSettings(length, n_elements, first_element))
+    elapsed = time.perf_counter() - start
+    point = mid_chord_point(case, case.station_y)
+    responses = []
+    for clamp in (BeamClamp.FREE_WARPING, BeamClamp.RESTRAINED_WARPING):
+        variant = case.replaced(beam=dataclasses.replace(linear, clamp=clamp))
+        beam = beam_from_case(variant, sections=sections, end_compliance=restraint)
+        station = station_response(solve_linear(beam, named_loads(beam, variant, parse_load("reference"))), 1.19, point)
+        responses.append((station.vertical_displacement, station.twist))
+    (w_free, t_free), (w_held, t_held) = responses
+    return {
+        "mesh_coarsening": coarsening,
+        "section_elements": mesh.n_elements,
+        "prism_length_chords": length,
+        "prism_elements": n_elements,
+        "prism_dofs": restraint.info["n_dofs"],
+        "rigidity_error": restraint.rigidity_error,
+        "displacement_drop": 1.0 - w_held / w_free,
+        "twist_drop": 1.0 - t_held / t_free,
+        "time_s": elapsed,
+        "peak_memory_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+    }
+
+
+def vlasov_i_beam() -> tuple[float, float]:
+    """C_end[torsion] of a 105 x 105 x 5 mm steel I beam and Vlasov's -1 / (G J mu)."""
+    from beam1d.section import PrismSettings, analyze_mesh, end_compliance, i_section_mesh
+    from hydrofoil import isotropic_material
+
+    steel = isotropic_material("steel", 2.0e11, 0.3, 7800.0)
+    mesh = i_section_mesh(0.105, 0.105, 0.005, steel)
+    properties = analyze_mesh(mesh)
+    torsion = properties.stiffness_about(properties.shear_center)[3, 3]
+    mu = np.sqrt(torsion / (steel.e1 * 0.005 * 0.105**3 * 0.1**2 / 24))
+    restraint = end_compliance(mesh, PrismSettings(length=60.0, n_elements=80, first_element=0.05))
+    return float(restraint.about(properties.shear_center)[3, 3]), float(-1.0 / (torsion * mu))
+
+
+def _clamp(report: BenchmarkReport, quick: bool) -> None:
+    value, reference = vlasov_i_beam()
+    report.add_case("end_compliance_i_beam_torsion_vs_vlasov", value, reference, "rad/(N m)")
+    variants = [(0.25, 3.0, 10, 0.03), (0.25, 4.0, 16, 0.02)] + ([] if quick else [(1.0, 3.0, 10, 0.03)])
+    context = multiprocessing.get_context("spawn")
+    rows = []
+    for variant in variants:  # fresh processes: each peak memory is its own
+        with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:
+            rows.append(pool.submit(clamp_variant, *variant).result())
+    default = rows[0]
+    for row in rows[1:]:
+        label = f"{row['section_elements']}_elements_{row['prism_length_chords']:g}_chords"
+        report.add_case(
+            f"clamp_displacement_drop_default_vs_{label}", default["displacement_drop"], row["displacement_drop"], "-"
+        )
+        report.add_case(f"clamp_twist_drop_default_vs_{label}", default["twist_drop"], row["twist_drop"], "-")
+    report.time_s["end_compliance_default_prism"] = default["time_s"]
+    report.extra["clamp_variants"] = rows
+
+
 def main(argv: list[str] | None = None) -> dict:
     args = parse_arguments(__doc__.splitlines()[0], argv)
     report = BenchmarkReport("section")
     _accuracy(report)
+    _clamp(report, args.quick)
 
     factors = QUICK_FACTORS if args.quick else FACTORS
     context = multiprocessing.get_context("spawn")

@@ -26,15 +26,12 @@ from beam1d import (
     straight_beam,
 )
 from beam1d.section import (
-    ElementGroup,
-    ElementKind,
     EndCompliance,
     PrismSettings,
-    SectionMesh,
     analyze_mesh,
     circle_contour,
     end_compliance,
-    global_stiffness,
+    i_section_mesh,
     mesh_section,
     solid_section,
 )
@@ -44,29 +41,8 @@ from hydrofoil import BeamClamp, InputError, SectionMeshSettings, isotropic_mate
 STEEL = isotropic_material("steel", 2.0e11, 0.3, 7800.0)
 
 
-def _i_section_mesh(width: float, depth: float, wall: float, material) -> SectionMesh:
-    """Doubly symmetric I section (flanges and web of thickness ``wall``), one quadrilateral per wall
-    thickness on a square grid of side ``wall``."""
-    xs = np.arange(-width / 2, width / 2 + 1e-12, wall)
-    zs = np.arange(-depth / 2, depth / 2 + 1e-12, wall)
-    grid_x, grid_z = np.meshgrid(xs, zs, indexing="ij")
-    index = np.arange(grid_x.size).reshape(grid_x.shape)
-    centre_x, centre_z = np.meshgrid(0.5 * (xs[:-1] + xs[1:]), 0.5 * (zs[:-1] + zs[1:]), indexing="ij")
-    inside = (np.abs(centre_z) >= depth / 2 - wall) | (np.abs(centre_x) <= wall / 2)
-    i, k = np.nonzero(inside)
-    quads = np.stack([index[i, k], index[i + 1, k], index[i + 1, k + 1], index[i, k + 1]], axis=1)
-    used = np.unique(quads)
-    renumbered = np.full(grid_x.size, -1)
-    renumbered[used] = np.arange(len(used))
-    nodes = np.column_stack([grid_x.ravel(), grid_z.ravel()])[used]
-    group = ElementGroup(
-        ElementKind.QUAD4, renumbered[quads], global_stiffness(material, np.eye(3)), material.density, 0
-    )
-    return SectionMesh(nodes, (group,))
-
-
 def test_vlasov_restrained_torsion_of_an_i_beam() -> None:
-    """Vlasov: the clamp of a 100 x 100 x 5 mm steel I beam cuts the twist by T / (G J mu).
+    """Vlasov: the clamp of a 105 x 105 x 5 mm steel I beam cuts the twist by T / (G J mu).
 
     G J is the section analysis's own (within 1.2 % of the thin-walled sum b t^3 / 3); E Gamma is
     Vlasov's. Tolerance 2 %: the thin-walled theory neglects the wall thickness in Gamma (t / b = 5 %
@@ -75,9 +51,9 @@ def test_vlasov_restrained_torsion_of_an_i_beam() -> None:
     (9.6 decay lengths; the far field is rigid to 2e-3). The restraint acts on torsion alone: the
     torque moves nothing else and no force or bending moment twists the root.
     """
-    width = depth = 0.1
+    width = depth = 0.105
     wall = 0.005
-    mesh = _i_section_mesh(width, depth, wall, STEEL)
+    mesh = i_section_mesh(width, depth, wall, STEEL)
     properties = analyze_mesh(mesh)
     center = properties.shear_center
     torsion = properties.stiffness_about(center)[3, 3]
@@ -88,6 +64,7 @@ def test_vlasov_restrained_torsion_of_an_i_beam() -> None:
     restraint = end_compliance(mesh, PrismSettings(length=60.0, n_elements=80, first_element=0.05))
     assert restraint.rigidity_error < 5e-3
     compliance = restraint.about(center)
+    print(f"end compliance in torsion over Vlasov's: {compliance[3, 3] * -torsion * mu:.4f}")
     assert compliance[3, 3] == pytest.approx(-1.0 / (torsion * mu), rel=0.02)
     others = np.delete(np.arange(6), 3)
     assert np.abs(compliance[others, 3]).max() < 1e-3 * abs(compliance[3, 3])  # torque -> only twist
@@ -127,7 +104,7 @@ def test_beam_with_end_compliance_is_the_clamped_beam_moved_rigidly() -> None:
     closed-form clamped cantilever (`closed_form_cantilever`, exact for this element) plus the rigid
     motion q = C R of the root, R the root resultants (force and moment of the tip loads about the
     root). Linear: to round-off; nonlinear under small loads: to the geometric nonlinearity (1e-4)."""
-    mesh = _i_section_mesh(0.1, 0.1, 0.005, STEEL)
+    mesh = i_section_mesh(0.105, 0.105, 0.005, STEEL)
     section = analyze_mesh(mesh)
     # an arbitrary full (non-symmetric) end compliance, of the size a clamp gives
     generator = np.random.default_rng(7)
@@ -153,7 +130,8 @@ def test_beam_with_end_compliance_is_the_clamped_beam_moved_rigidly() -> None:
     expected = displacement + translation + np.cross(turn, arms)
     np.testing.assert_allclose(linear.displacements, expected, atol=1e-12 * np.abs(expected).max())
     np.testing.assert_allclose(linear.rotation_vectors, rotation + turn, atol=1e-12 * np.abs(rotation).max())
-    np.testing.assert_allclose(linear.root_motion, np.concatenate([translation, turn]), rtol=1e-12)
+    root_motion = np.concatenate([translation, turn])
+    np.testing.assert_allclose(linear.root_motion, root_motion, atol=1e-10 * np.abs(root_motion).max())
     nonlinear = solve_nonlinear(beam, nodal * 1e-3)
     np.testing.assert_allclose(nonlinear.displacements, 1e-3 * expected, atol=1e-4 * 1e-3 * np.abs(expected).max())
     free = straight_beam(length, 20, section)

@@ -17,7 +17,14 @@ from beam1d.section.contour import (
     rectangle_contour,
 )
 from beam1d.section.end_effects import EndCompliance, PrismSettings, end_compliance
-from beam1d.section.mesh import ElementGroup, ElementKind, SectionMesh, global_stiffness, mesh_quality_errors
+from beam1d.section.mesh import (
+    ElementGroup,
+    ElementKind,
+    SectionMesh,
+    global_stiffness,
+    i_section_mesh,
+    mesh_quality_errors,
+)
 from beam1d.section.meshing import CORE_AXES, mesh_section
 from beam1d.section.model import Section, section_from_case, solid_section, uniform_skin
 from beam1d.section.properties import SectionProperties, reference_transformation
@@ -46,6 +53,7 @@ __all__ = [
     "contour_from_profile",
     "end_compliance",
     "global_stiffness",
+    "i_section_mesh",
     "mesh_quality_errors",
     "mesh_section",
     "naca_contour",

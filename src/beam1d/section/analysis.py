@@ -101,9 +101,9 @@ def case_section_properties(case: Case, y: float = 0.0, *, include_core: bool = 
     return bend_twist_corrected(analyze(section, case.section_mesh), case.beam.k45_scale)
 
 
-#: the prism's section mesh is the case's coarsened this much (573 instead of 1319 elements on the
-#: default foil): the station response then changes by < 0.05 % of it against the case's own mesh
-#: and by 0.1 % against a 3001-element mesh (benchmarks.section); the prism costs ~2 s instead of 14 s
+#: the prism's section mesh is the case's coarsened this much (573 instead of 3001 elements on the
+#: default foil): the station response then changes by < 0.1 % of it against the case's own mesh
+#: (benchmarks.section); the prism takes ~2 s instead of ~40 s
 PRISM_MESH_COARSENING = 0.25
 
 

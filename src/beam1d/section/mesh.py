@@ -28,6 +28,7 @@ __all__ = [
     "ElementKind",
     "SectionMesh",
     "global_stiffness",
+    "i_section_mesh",
     "mesh_quality_errors",
 ]
 
@@ -208,3 +209,32 @@ def mesh_quality_errors(mesh: SectionMesh, relative_tolerance: float = 1e-9) -> 
                 f"(x, z) = ({centre[0]:.6g}, {centre[1]:.6g}) m"
             )
     return problems
+
+
+def i_section_mesh(width: float, depth: float, wall: float, material: OrthotropicMaterial) -> SectionMesh:
+    """A doubly symmetric I section on a square grid of side ``wall`` (one quadrilateral per wall thickness).
+
+    Flanges of ``width`` x ``wall`` at z = +-(depth - wall) / 2, a web of ``wall`` x ``depth`` along z,
+    centred on the origin, material axes along the global ones: the thin-walled open section of
+    Vlasov's restrained torsion (tests/test_section_end_effects.py, benchmarks.section).
+    """
+    for name, value in (("width", width), ("depth", depth), ("wall", wall)):
+        if not (np.isfinite(value) and value > 0.0):
+            raise InputError(f"i_section.{name}", f"expected a positive length in m, got {value}")
+    if width / wall % 2 < 0.999 or depth / wall % 2 < 0.999:
+        raise InputError("i_section.wall", "expected width and depth odd multiples of the wall thickness")
+    xs = np.linspace(-width / 2, width / 2, round(width / wall) + 1)
+    zs = np.linspace(-depth / 2, depth / 2, round(depth / wall) + 1)
+    grid_x, grid_z = np.meshgrid(xs, zs, indexing="ij")
+    index = np.arange(grid_x.size).reshape(grid_x.shape)
+    centre_x, centre_z = np.meshgrid(0.5 * (xs[:-1] + xs[1:]), 0.5 * (zs[:-1] + zs[1:]), indexing="ij")
+    inside = (np.abs(centre_z) >= depth / 2 - wall * (1 + 1e-9)) | (np.abs(centre_x) <= wall / 2 * (1 + 1e-9))
+    i, k = np.nonzero(inside)
+    quads = np.stack([index[i, k], index[i + 1, k], index[i + 1, k + 1], index[i, k + 1]], axis=1)
+    used = np.unique(quads)
+    renumbered = np.full(grid_x.size, -1)
+    renumbered[used] = np.arange(len(used))
+    nodes = np.column_stack([grid_x.ravel(), grid_z.ravel()])[used]
+    stiffness = global_stiffness(material, np.eye(3))
+    group = ElementGroup(ElementKind.QUAD4, renumbered[quads], stiffness, material.density, 0)
+    return SectionMesh(nodes, (group,), ("material",), {"kind": "I section"})
