@@ -664,6 +664,16 @@ def report_markdown(data: Mapping[str, Any]) -> str:
     )
     if "mass_per_length_kg_m" in section:
         lines.append(f"- mass per length: {_num(section['mass_per_length_kg_m'])} kg/m")
+    if "clamp" in section:
+        held = section["clamp"] == "restrained-warping"
+        lines.append(
+            f"- beam clamp: {section['clamp']}"
+            + (
+                f" (end compliance of the root section, {_num(section.get('clamp_time_s', 0.0), digits=2)} s)"
+                if held
+                else ""
+            )
+        )
     if "time_s" in section:
         lines.append(f"- time: {_num(section['time_s'], digits=3)} s")
     lines += ["", "## Structure under the named load cases", ""]
