@@ -45,7 +45,6 @@ __all__ = [
     "BeamSolution",
     "Kinematics",
     "Predictor",
-    "clamp_corrected",
     "solve",
     "solve_linear",
     "solve_nonlinear",
@@ -106,7 +105,7 @@ class BeamSolution:
         Wall time of the assembly and of the linear solves, s.
     root_motion : (6,)
         Rigid root translation (m) and rotation (rad), global components, from the clamp's end
-        compliance (`clamp_corrected`); zero for beam theory's clamp.
+        compliance (applied after the solve); zero for beam theory's clamp.
     """
 
     model: BeamModel
@@ -151,23 +150,20 @@ class BeamSolution:
         return element[:DOFS_PER_NODE] - applied
 
 
-def _section_vector(frame: FloatArray, vector: FloatArray) -> FloatArray:
-    """Global (x, y, z) components -> section order [along y, along x, along z] of a frame."""
-    local = frame.T @ vector
-    return local[[1, 0, 2]]
+# frame-local (x, y, z) <-> section order [y, x, z]: the swap is its own inverse
+_SECTION_ORDER = np.array([1, 0, 2])
 
 
 def _root_motion(model: BeamModel, reactions: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Rigid root translation and rotation (global, m and rad) of a clamp with an end compliance."""
     frame = model.frames[0]
     resultants = -reactions  # the root section carries the applied loads: R_root = -reaction
-    section = np.concatenate([_section_vector(frame, resultants[:3]), _section_vector(frame, resultants[3:])])
-    motion = model.root_compliance @ section
-    to_global = np.array([1, 0, 2])  # section order -> frame-local (x, y, z)
-    return frame @ motion[:3][to_global], frame @ motion[3:][to_global]
+    local = (frame.T @ resultants.reshape(2, 3).T).T  # [force, moment] in the frame's (x, y, z)
+    motion = model.root_compliance @ local[:, _SECTION_ORDER].ravel()
+    return frame @ motion[:3][_SECTION_ORDER], frame @ motion[3:][_SECTION_ORDER]
 
 
-def clamp_corrected(solution: BeamSolution) -> BeamSolution:
+def _clamp_corrected(solution: BeamSolution) -> BeamSolution:
     """The solution moved rigidly by the clamp's end compliance (`BeamModel.root_compliance`).
 
     The clamped beam's far field plus the rigid root motion q = C R_root is the far field of a clamp
@@ -181,13 +177,13 @@ def clamp_corrected(solution: BeamSolution) -> BeamSolution:
     if not np.any(model.root_compliance):
         return solution
     translation, rotation = _root_motion(model, solution.reactions)
-    arms = solution.positions - model.nodes[0]
     if solution.kinematics is Kinematics.LINEAR:
         displacements = solution.displacements + translation + np.cross(rotation, model.nodes - model.nodes[0])
         rotation_vectors = solution.rotation_vectors + rotation
         rotations = np.asarray(exp_map(rotation_vectors), dtype=float)
     else:
         turn = np.asarray(exp_map(rotation), dtype=float)
+        arms = solution.positions - model.nodes[0]
         displacements = model.nodes[0] + translation + arms @ turn.T - model.nodes
         rotations = turn @ solution.rotations
         rotation_vectors = np.asarray(log_map(rotations), dtype=float)
@@ -245,7 +241,7 @@ def solve_linear(model: BeamModel, loads: BeamLoads | FloatArray) -> BeamSolutio
         strains=strains,
         time_s={"assemble": assembled - start, "solve": solved - assembled},
     )
-    return clamp_corrected(clamped)
+    return _clamp_corrected(clamped)
 
 
 def _as_loads(model: BeamModel, loads: BeamLoads | FloatArray) -> BeamLoads:
@@ -436,7 +432,7 @@ def solve_nonlinear(
         history=tuple(history),
         time_s=timing,
     )
-    return clamp_corrected(clamped)
+    return _clamp_corrected(clamped)
 
 
 def solve(model: BeamModel, loads: BeamLoads | FloatArray, settings: BeamSettings | None = None) -> BeamSolution:
