@@ -31,8 +31,10 @@ from beam1d.section import (
     analyze_mesh,
     circle_contour,
     end_compliance,
+    extruded_cantilever,
     i_section_mesh,
     mesh_section,
+    section_from_case,
     solid_section,
 )
 from beam_reference import closed_form_cantilever
@@ -105,7 +107,9 @@ def test_beam_with_end_compliance_is_the_clamped_beam_moved_rigidly() -> None:
     motion q = C R of the root, R the root resultants (force and moment of the tip loads about the
     root). Linear: to round-off; nonlinear under small loads: to the geometric nonlinearity (1e-4)."""
     mesh = i_section_mesh(0.105, 0.105, 0.005, STEEL)
-    section = analyze_mesh(mesh)
+    # the root motion alone: without a strain map the beam keeps the compliance's kinematics (the
+    # strain map's shear-force kinematics are checked against the extruded solid below)
+    section = dataclasses.replace(analyze_mesh(mesh), strain_map=None)
     # an arbitrary full (non-symmetric) end compliance, of the size a clamp gives
     generator = np.random.default_rng(7)
     scale = np.abs(np.diag(section.compliance_about(section.shear_center))) * 0.05
@@ -187,3 +191,51 @@ def test_end_compliance_about_another_point_moves_forces_and_motions_rigidly() -
     np.testing.assert_allclose(
         restraint.about(point) @ np.concatenate([force[to_section], moment[to_section]]), expected, rtol=1e-12
     )
+
+
+@pytest.mark.parametrize("name", ["naca0015-ud-pm45", "ifremer-naca0015"])
+def test_beam_with_the_restrained_clamp_reproduces_the_extruded_solid_cantilever(name) -> None:
+    """The beam with the restrained-warping clamp in Saint-Venant kinematics against the same section extruded into a clamped
+    solid cantilever (`extruded_cantilever`: 3D elasticity of every ply and of the foam over the 1.375 m
+    span, every root point held, Saint-Venant tractions at the tip), under a 100 N tip force at the
+    quarter chord, on the same section mesh: station and tip displacement and twist within 0.1 % of
+    the largest of each (the prism's 60 axial elements and the linear interpolation to the station;
+    measured 1e-5 to 1e-4).
+
+    The balanced +-45 deg lay-up is the sharp case: its twist under this force is a small difference
+    of large terms (beam theory's clamp alone gives 0.19 deg, the end compliance alone would add 0.19
+    deg, the shear-force kinematics of the strain map take 0.18 deg off), so only all three together
+    reproduce the solid's 0.2 deg. (The case default keeps the compliance's kinematics: 0.38 deg here,
+    1.4 % more twist on the paper's foil; it does better under the distributed FSI loads.)"""
+    case = load_case(name)
+    mesh = mesh_section(section_from_case(case), case.section_mesh.refined(0.15))
+    section = analyze_mesh(mesh)
+    restraint = end_compliance(mesh)
+    center = section.shear_center
+    span, station = case.foil.span, case.station_y
+    beam = straight_beam(span, 40, section, end_compliance=restraint, saint_venant_kinematics=True)
+    force = np.array([0.0, 0.0, 100.0])
+    arm = np.array([0.25 * case.foil.chord - center[0], 0.0, -center[1]])
+    nodal = np.zeros((beam.n_nodes, 6))
+    nodal[-1, :3], nodal[-1, 3:] = force, np.cross(arm, force)
+    stations = np.array([station, span])
+    beam_motion = []
+    for y in stations:
+        response = station_response(solve_linear(beam, nodal), float(y), np.array([0.0, y, 0.0]))
+        beam_motion.append((response.vertical_displacement, response.twist))
+    beam_motion = np.array(beam_motion)
+    # the same force about the section origin (the solid's reference), section order [y, x, z]
+    moment = np.cross(np.array([0.25 * case.foil.chord, 0.0, 0.0]), force)
+    tip = np.concatenate([force[[1, 0, 2]], moment[[1, 0, 2]]])
+    solid = extruded_cantilever(mesh, span, tip, stations, PrismSettings(n_elements=60))[:, [2, 3]]
+    free = straight_beam(span, 40, section)
+    classical = station_response(solve_linear(free, nodal), station, np.array([0.0, station, 0.0]))
+    print(
+        f"{name} at y = {station} m: beam w {beam_motion[0, 0] * 1e3:.3f} mm, twist "
+        f"{np.degrees(beam_motion[0, 1]):.4f} deg; solid {solid[0, 0] * 1e3:.3f} mm, "
+        f"{np.degrees(solid[0, 1]):.4f} deg; beam theory's clamp {classical.vertical_displacement * 1e3:.3f} mm, "
+        f"{classical.twist_deg:.4f} deg"
+    )
+    for column in range(2):
+        scale = np.abs(solid[:, column]).max()
+        np.testing.assert_allclose(beam_motion[:, column], solid[:, column], atol=1e-3 * scale)

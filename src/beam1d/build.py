@@ -76,8 +76,8 @@ def beam_from_case(
         Bend-twist correction factor (default ``case.beam.k45_scale``), applied to K45 about the
         shear centre.
     end_compliance
-        The root clamp's warping restraint, used when ``case.beam.clamp`` is
-        ``BeamClamp.RESTRAINED_WARPING`` (default: `case_end_compliance` of the root section, a few
+        The root clamp's warping restraint, used when ``case.beam.clamp`` holds the warping
+        (``BeamClamp.RESTRAINED_WARPING*``; default: `case_end_compliance` of the root section, a few
         seconds); ignored for beam theory's ``FREE_WARPING`` clamp.
 
     Notes
@@ -118,13 +118,14 @@ def beam_from_case(
     twist = np.radians(foil.twist_at(middle))
     chord_directions = np.column_stack([np.cos(twist), np.zeros(count), -np.sin(twist)])
     clamp_time = 0.0
-    if case.beam.clamp is BeamClamp.RESTRAINED_WARPING and end_compliance is None:
+    held = case.beam.clamp in (BeamClamp.RESTRAINED_WARPING, BeamClamp.RESTRAINED_WARPING_SAINT_VENANT)
+    if held and end_compliance is None:
         from beam1d.section import case_end_compliance  # the prism solve (gmsh mesh, lazy)
 
         clamp_start = time.perf_counter()
         end_compliance = case_end_compliance(case)
         clamp_time = time.perf_counter() - clamp_start
-    restraint = end_compliance if case.beam.clamp is BeamClamp.RESTRAINED_WARPING else None
+    restraint = end_compliance if held else None
     summaries = [section_summary(case, 0.0)] * count if prismatic else [section_summary(case, float(m)) for m in middle]
     return beam_model(
         nodes,
@@ -134,6 +135,7 @@ def beam_from_case(
         buoyancy_centers=np.array([s.centroid for s in summaries]),
         frames=section_frames(nodes, chord_directions),
         end_compliance=restraint,
+        saint_venant_kinematics=case.beam.clamp is BeamClamp.RESTRAINED_WARPING_SAINT_VENANT,
         info={
             "case": case.name,
             "n_elements": count,

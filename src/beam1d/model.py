@@ -74,6 +74,11 @@ class BeamModel:
         frame): the root moves rigidly by q = root_compliance @ R, R the root stress resultants
         (`beam1d.section.end_compliance`: a clamp that also holds the section's warping). Zero (the
         default) is beam theory's clamp.
+    strain_corrections : (n_elements, 6, 6)
+        With the end compliance in Saint-Venant kinematics: strain map minus compliance of each element's section about its
+        reference point (`SectionProperties.strain_map`), nonzero in the shear-force columns. The
+        reported section motion integrates the strains (S + correction) R, the kinematics in which the
+        end compliance is defined; the equilibrium uses S alone. Zero without an end compliance.
     info
         Provenance recorded into outputs (section analysis, K45 correction, timings).
     """
@@ -87,6 +92,7 @@ class BeamModel:
     displaced_areas: FloatArray
     buoyancy_centers: FloatArray
     root_compliance: FloatArray = field(default_factory=lambda: np.zeros((6, 6)))
+    strain_corrections: FloatArray | None = None
     info: dict = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
@@ -104,6 +110,9 @@ class BeamModel:
             "buoyancy_centers": (n, 2),
             "root_compliance": (6, 6),
         }
+        if self.strain_corrections is None:
+            object.__setattr__(self, "strain_corrections", np.zeros((n, 6, 6)))
+        arrays["strain_corrections"] = (n, 6, 6)
         for name, shape in arrays.items():
             value = np.asarray(getattr(self, name), dtype=float)
             if value.shape != shape:
@@ -223,6 +232,16 @@ def _per_element(sections: SectionProperties | Sequence[SectionProperties], n_el
     return sections
 
 
+def _strain_corrections(sections: list[SectionProperties], references: FloatArray) -> FloatArray:
+    """Strain map minus compliance of each element about its reference point (zero when not computed)."""
+    out = np.zeros((len(sections), 6, 6))
+    for index, (section, point) in enumerate(zip(sections, references, strict=True)):
+        strain_map = section.strain_map_about(point)
+        if strain_map is not None:
+            out[index] = strain_map - section.compliance_about(point)
+    return out
+
+
 def beam_model(
     nodes: ArrayLike,
     sections: SectionProperties | Sequence[SectionProperties],
@@ -232,6 +251,7 @@ def beam_model(
     buoyancy_centers: ArrayLike | None = None,
     frames: ArrayLike | None = None,
     end_compliance: EndCompliance | None = None,
+    saint_venant_kinematics: bool = False,
     info: dict | None = None,
 ) -> BeamModel:
     """A beam from its reference line and explicit section properties.
@@ -254,6 +274,9 @@ def beam_model(
     end_compliance
         The clamp's warping restraint (`beam1d.section.end_compliance` of the root section); default
         none: beam theory's clamp.
+    saint_venant_kinematics
+        With an end compliance: report the section motion in the kinematics of the sections' strain
+        maps (``strain_corrections``, `hydrofoil.BeamClamp.RESTRAINED_WARPING_SAINT_VENANT`).
     info
         Provenance to record.
     """
@@ -281,6 +304,11 @@ def beam_model(
         displaced_areas=np.broadcast_to(np.asarray(displaced_areas, dtype=float), (n_elements,)).copy(),
         buoyancy_centers=centers,
         root_compliance=np.zeros((6, 6)) if end_compliance is None else end_compliance.about(references[0]),
+        strain_corrections=(
+            _strain_corrections(per_element, references)
+            if end_compliance is not None and saint_venant_kinematics
+            else None
+        ),
         info=dict(info or {}),
     )
 
@@ -294,6 +322,7 @@ def straight_beam(
     displaced_area: float = 0.0,
     buoyancy_center: ArrayLike | None = None,
     end_compliance: EndCompliance | None = None,
+    saint_venant_kinematics: bool = False,
     info: dict | None = None,
 ) -> BeamModel:
     """A straight beam along +y from y = 0 (clamp) to ``length``, through the sections' reference point.
@@ -316,5 +345,6 @@ def straight_beam(
         displaced_areas=displaced_area,
         buoyancy_centers=buoyancy_center,
         end_compliance=end_compliance,
+        saint_venant_kinematics=saint_venant_kinematics,
         info=info,
     )

@@ -163,29 +163,52 @@ def _root_motion(model: BeamModel, reactions: FloatArray) -> tuple[FloatArray, F
     return frame @ motion[:3][_SECTION_ORDER], frame @ motion[3:][_SECTION_ORDER]
 
 
-def _clamp_corrected(solution: BeamSolution) -> BeamSolution:
-    """The solution moved rigidly by the clamp's end compliance (`BeamModel.root_compliance`).
+def _strain_motion(model: BeamModel, resultants: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Nodal displacements and rotations (n_nodes, 3) from the extra strains ``strain_corrections @ R``.
 
-    The clamped beam's far field plus the rigid root motion q = C R_root is the far field of a clamp
-    that also holds the warping (`beam1d.section.end_effects`). The motion is applied about the root
-    node after the solve: exact for the linear solution; for the nonlinear one it neglects the turn of
-    the loads by the root rotation (below 1e-3 rad for the foils here, a relative change of that order
-    in a correction of a few per cent). Resultants and strains are unchanged; the reactions too, to
-    that order. A model without end compliance is returned unchanged.
+    Integrated from the clamp along the undeformed reference line: theta' = kappa and
+    u' = gamma + theta x t (the linear kinematics), each element's strains at its midpoint.
+    """
+    strains = np.einsum("eij,ej->ei", model.strain_corrections, resultants)  # section order
+    lengths, tangents = model.lengths, model.tangents
+    gamma = np.einsum("eij,ej->ei", model.frames, strains[:, :3][:, _SECTION_ORDER])
+    kappa = np.einsum("eij,ej->ei", model.frames, strains[:, 3:][:, _SECTION_ORDER])
+    rotations = np.vstack([np.zeros(3), np.cumsum(kappa * lengths[:, None], axis=0)])
+    middle = rotations[:-1] + 0.5 * kappa * lengths[:, None]
+    steps = lengths[:, None] * (gamma + np.cross(middle, tangents))
+    return np.vstack([np.zeros(3), np.cumsum(steps, axis=0)]), rotations
+
+
+def _clamp_corrected(solution: BeamSolution) -> BeamSolution:
+    """The solution with the restrained-warping clamp's kinematics (`BeamModel.root_compliance`).
+
+    The far field of a clamp that also holds the warping (`beam1d.section.end_effects`) is the
+    section motion of the warping constraint's kinematics (the strains S R plus
+    ``strain_corrections @ R``, nonzero for shear forces) plus the rigid root motion q = C R_root. Both
+    are added after the solve (the equilibrium is that of S): exact for the linear solution; for the
+    nonlinear one they are superposed on the undeformed reference line, first order in corrections of a
+    few per cent (and in a root rotation below 1e-3 rad for the foils here). Resultants and strains are
+    unchanged. A model without end compliance is returned unchanged.
     """
     model = solution.model
     if not np.any(model.root_compliance):
         return solution
+    strain_displacements, strain_rotations = _strain_motion(model, solution.resultants)
     translation, rotation = _root_motion(model, solution.reactions)
     if solution.kinematics is Kinematics.LINEAR:
-        displacements = solution.displacements + translation + np.cross(rotation, model.nodes - model.nodes[0])
-        rotation_vectors = solution.rotation_vectors + rotation
+        displacements = (
+            solution.displacements
+            + strain_displacements
+            + translation
+            + np.cross(rotation, model.nodes - model.nodes[0])
+        )
+        rotation_vectors = solution.rotation_vectors + strain_rotations + rotation
         rotations = np.asarray(exp_map(rotation_vectors), dtype=float)
     else:
         turn = np.asarray(exp_map(rotation), dtype=float)
-        arms = solution.positions - model.nodes[0]
-        displacements = model.nodes[0] + translation + arms @ turn.T - model.nodes
-        rotations = turn @ solution.rotations
+        positions = solution.positions + strain_displacements
+        displacements = model.nodes[0] + translation + (positions - model.nodes[0]) @ turn.T - model.nodes
+        rotations = turn @ np.asarray(exp_map(strain_rotations), dtype=float) @ solution.rotations
         rotation_vectors = np.asarray(log_map(rotations), dtype=float)
     return replace(
         solution,

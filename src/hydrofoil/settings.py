@@ -117,11 +117,18 @@ class BeamClamp(enum.Enum):
     RESTRAINED_WARPING
         The physical clamp (and the 3D model's): every point of the root section is held. The beam
         gets the root section's end compliance (`beam1d.section.end_compliance`), a rigid root motion
-        proportional to the root resultants that stiffens the root region.
+        proportional to the root resultants that stiffens the root region; the section motion keeps
+        the compliance's (energy) kinematics.
+    RESTRAINED_WARPING_SAINT_VENANT
+        The same clamp with the section motion in the kinematics the end compliance is defined in
+        (`SectionProperties.strain_map`, different for shear forces): exact against the extruded solid
+        cantilever under end loads (1e-4), but without the terms a distributed load adds, which cost
+        it 1 % of the default foil's FSI lift (docs in `beam1d.section.end_effects`).
     """
 
     FREE_WARPING = "free-warping"
     RESTRAINED_WARPING = "restrained-warping"
+    RESTRAINED_WARPING_SAINT_VENANT = "restrained-warping-saint-venant"
 
 
 @dataclass(frozen=True)

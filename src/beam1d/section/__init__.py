@@ -16,7 +16,7 @@ from beam1d.section.contour import (
     polyline_contour,
     rectangle_contour,
 )
-from beam1d.section.end_effects import EndCompliance, PrismSettings, end_compliance
+from beam1d.section.end_effects import EndCompliance, PrismSettings, end_compliance, extruded_cantilever
 from beam1d.section.mesh import (
     ElementGroup,
     ElementKind,
@@ -52,6 +52,7 @@ __all__ = [
     "circle_contour",
     "contour_from_profile",
     "end_compliance",
+    "extruded_cantilever",
     "global_stiffness",
     "i_section_mesh",
     "mesh_quality_errors",

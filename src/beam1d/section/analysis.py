@@ -84,11 +84,15 @@ def bend_twist_corrected(properties: SectionProperties, k45_scale: float) -> Sec
     compliance_center = 0.5 * (compliance_center + compliance_center.T)
     forward = reference_transformation(center)  # S_origin = T S_center T^T
     compliance = forward @ compliance_center @ forward.T
+    # the strain map moves with the compliance, so their difference (the shear-force kinematics) stays
+    strain_map = None if properties.strain_map is None else properties.strain_map + compliance - properties.compliance
     info = dict(properties.info)
     info.update(
         {"k45_scale": float(k45_scale), "k45_reference_point_m": center.tolist(), "k45_uncorrected": uncorrected}
     )
-    return dataclasses.replace(properties, compliance=compliance, info=info, fixed_shear_center=center)
+    return dataclasses.replace(
+        properties, compliance=compliance, info=info, fixed_shear_center=center, strain_map=strain_map
+    )
 
 
 def case_section_properties(case: Case, y: float = 0.0, *, include_core: bool = True) -> SectionProperties:

@@ -13,6 +13,22 @@ in the root stress resultants; this module computes that map, the *end complianc
 (`beam1d.BeamModel.root_compliance`). C_end is negative semidefinite in the directions that matter:
 the restraint shortens the beam's effective length.
 
+Kinematics: the section motion here is the rigid part of the nodal displacements as the warping
+constraint defines it (their unweighted mean, `beam1d.section.solver`). Along a beam under shear
+forces the Saint-Venant warping changes, and that motion's strains are Giavotto's Y R
+(`SectionProperties.strain_map`), not the energy compliance S R; the two differ in the shear-force
+columns (for the balanced +-45 deg foil the twist rate per unit vertical shear by 16 % of the scale).
+C_end is defined in these kinematics (and is not symmetric, nor needs to be, for the same reason).
+With `hydrofoil.BeamClamp.RESTRAINED_WARPING_SAINT_VENANT` the beam reports its motion with the
+strains Y R (`BeamModel.strain_corrections`): beam and end compliance then reproduce the extruded
+solid cantilever (`extruded_cantilever`) to 1e-4 under end loads. A distributed load adds warping
+terms neither Y nor C_end holds (the strains of Giavotto's theory assume resultants linear along
+the beam); under the default foil's FSI lift those kinematics give 1 % less lift than the
+compliance's and 2.5 % less than the 3D model, so the default clamp (`RESTRAINED_WARPING`) keeps the
+compliance's kinematics with C_end. That mixture is not exact anywhere: on the balanced +-45 deg lay-up,
+whose twist under a tip force is a small difference of large terms, it doubles the twist (0.38 deg
+against the solid's 0.21).
+
 Method (the decaying, "extremity" solutions of Giavotto et al. 1983 §5, obtained here by direct
 extrusion rather than by the quadratic eigenproblem): the section's own warping equations give the
 exact strain energy of a prism whose 3D displacement is u(x, z, s) = N(x, z) w(s) for any nodal
@@ -56,7 +72,7 @@ from hydrofoil.errors import InputError
 from hydrofoil.settings import SparseSolver
 from hydrofoil.sparse_solvers import factorize
 
-__all__ = ["EndCompliance", "PrismSettings", "end_compliance", "prism_stations"]
+__all__ = ["EndCompliance", "PrismSettings", "end_compliance", "extruded_cantilever", "prism_stations"]
 
 FloatArray = NDArray[np.float64]
 
@@ -160,6 +176,25 @@ def _axial_matrices(stations: FloatArray) -> tuple[sparse.csr_matrix, sparse.csr
     )
 
 
+def _prism_stiffness(system: WarpingSystem, stations: FloatArray) -> sparse.csr_matrix:
+    """Stiffness of the section extruded between ``stations`` (scaled units), axial-node-major DOFs."""
+    k00, k01, k11 = _axial_matrices(stations)
+    return (
+        sparse.kron(k00, system.e)
+        + sparse.kron(k01, system.c)
+        + sparse.kron(k01.T, system.c.T)
+        + sparse.kron(k11, system.m)
+    ).tocsr()
+
+
+def _axial_nodes(stations: FloatArray) -> FloatArray:
+    """Positions of the quadratic elements' nodes (2 n_elements + 1,): ends and midpoints."""
+    positions = np.empty(2 * len(stations) - 1)
+    positions[0::2] = stations
+    positions[1::2] = 0.5 * (stations[:-1] + stations[1:])
+    return positions
+
+
 def _rigid_fit(slices: FloatArray, positions: FloatArray, modes: FloatArray) -> tuple[FloatArray, float]:
     """Rigid motions (6, k) best fitting nodal fields (n_s, n_dofs, k) at axial positions (n_s,).
 
@@ -206,24 +241,15 @@ def end_compliance(mesh: SectionMesh, settings: PrismSettings | None = None, che
     system: WarpingSystem = assemble_warping_system(mesh)
     warping, _, _ = WarpingSolver(system).saint_venant()  # root warping X per unit (scaled) resultant
     stations = prism_stations(options)
-    k00, k01, k11 = _axial_matrices(stations)
-    stiffness = (
-        sparse.kron(k00, system.e)
-        + sparse.kron(k01, system.c)
-        + sparse.kron(k01.T, system.c.T)
-        + sparse.kron(k11, system.m)
-    ).tocsr()
+    stiffness = _prism_stiffness(system, stations)
     n = system.n_dofs
     free = stiffness[n:, n:]
     load = stiffness[n:, :n] @ warping  # -K_fr c0 with c0 = -X
     assembled = time.perf_counter()
     correction = factorize(free, options.solver).solve(np.asarray(load))
     solved = time.perf_counter()
-    n_axial = 2 * options.n_elements + 1
-    positions = np.empty(n_axial)
-    positions[0::2] = stations
-    positions[1::2] = 0.5 * (stations[:-1] + stations[1:])
-    slices = correction.reshape(n_axial - 1, n, 6)
+    positions = _axial_nodes(stations)
+    slices = correction.reshape(len(positions) - 1, n, 6)
     outer = positions[1:] >= 0.5 * options.length
     fitted, rigidity_error = _rigid_fit(slices[outer], positions[1:][outer], system.rigid_modes())
     # physical units: translations times length; resultants F / (modulus length^2), M / (modulus length^3)
@@ -248,3 +274,64 @@ def end_compliance(mesh: SectionMesh, settings: PrismSettings | None = None, che
             },
         },
     )
+
+
+def extruded_cantilever(
+    mesh: SectionMesh,
+    length: float,
+    tip_resultants: ArrayLike,
+    stations: ArrayLike,
+    settings: PrismSettings | None = None,
+) -> FloatArray:
+    """The section extruded into a fully clamped solid cantilever: section motions at span stations.
+
+    The reference the end compliance is checked against (tests/test_section_end_effects.py): the same
+    3D elasticity as the prism of `end_compliance`, over the whole span, loaded at the tip by the
+    Saint-Venant tractions of ``tip_resultants`` (so the tip adds no end effect), every point of the
+    root section held.
+
+    Parameters
+    ----------
+    mesh
+        The section mesh.
+    length
+        Span, m.
+    tip_resultants : (6,)
+        [F1, F2, F3, M1, M2, M3] at the tip about the section origin (section order), N and N m.
+    stations : (k,)
+        Distances from the clamp, m (within the span).
+    settings
+        Axial elements (``n_elements``, ``first_element``) and solver; ``length`` is ignored.
+
+    Returns
+    -------
+    (k, 6)
+        Section motion [u1, u2, u3, theta1, theta2, theta3] (section order, m and rad) at each station:
+        the rigid part of the nodal displacements as the warping constraint defines it.
+    """
+    options = settings or PrismSettings()
+    system = assemble_warping_system(mesh)
+    warping, warping_rate, strains = WarpingSolver(system).saint_venant()
+    scale = np.array([1.0 / system.length**2] * 3 + [1.0 / system.length**3] * 3) / system.modulus
+    theta = (np.asarray(tip_resultants, dtype=float)[BECAS_ORDER] * scale)[:, None]
+    span = length / system.length
+    first = min(options.first_element, span / options.n_elements)
+    sections = prism_stations(PrismSettings(span, options.n_elements, first, options.solver))
+    stiffness = _prism_stiffness(system, sections)
+    n = system.n_dofs
+    modes = system.rigid_modes()
+    # nodal tip load: the boundary term C' u + M u' of the Saint-Venant field (rigid part shifted to
+    # zero at the tip, which leaves its stresses unchanged)
+    tip = system.c.T @ (warping @ theta) + system.m @ (modes @ (strains @ theta) + warping_rate @ theta)
+    load = np.zeros((stiffness.shape[0] - n, 1))
+    load[-n:] = tip
+    displacement = factorize(stiffness[n:, n:], options.solver).solve(load)
+    slices = np.vstack([np.zeros((n, 1)), displacement]).reshape(-1, n)
+    positions = _axial_nodes(sections)
+    rigid = np.linalg.solve(modes.T @ modes, modes.T @ slices.T).T  # (n_axial, 6) BECAS kinematics
+    at = np.asarray(stations, dtype=float) / system.length
+    if np.any(at < 0.0) or np.any(at > span * (1 + 1e-12)):
+        raise InputError("stations", f"expected distances in [0, {length:g}] m")
+    motion = np.column_stack([np.interp(at, positions, rigid[:, k]) for k in range(6)])
+    motion[:, :3] *= system.length
+    return motion[:, BECAS_ORDER]

@@ -83,6 +83,12 @@ class SectionProperties:
         Set by `beam1d.section.bend_twist_corrected`: the shear centre of the uncorrected section, about
         which the correction was applied. The scaled matrix is not an exact elastic section, so the point
         computed from its compliance would drift slightly; `shear_center` returns this point instead.
+    strain_map : (6, 6) or None
+        Generalised strains of the Saint-Venant solution per unit resultant about the section origin
+        (Giavotto's Y): the rate of the section's rigid motion as the warping constraint defines it
+        (the unweighted mean of the nodal displacements, `beam1d.section.solver`). It equals the
+        energy compliance except in the shear-force columns, where the warping changes along the beam;
+        the restrained-warping clamp uses both (`beam1d.section.end_effects`).
     """
 
     compliance: FloatArray
@@ -93,6 +99,14 @@ class SectionProperties:
     n_elements: int = 0
     info: dict = field(default_factory=dict)
     fixed_shear_center: FloatArray | None = None
+    strain_map: FloatArray | None = None
+
+    def strain_map_about(self, point: ArrayLike) -> FloatArray | None:
+        """The strain map (6, 6) about another reference point (x, z), m (None when not computed)."""
+        if self.strain_map is None:
+            return None
+        inverse = reference_transformation(-np.asarray(point, dtype=float))
+        return inverse @ self.strain_map @ inverse.T
 
     @property
     def stiffness(self) -> FloatArray:

@@ -360,6 +360,7 @@ def analyze_mesh(mesh: SectionMesh, check: bool = True) -> SectionProperties:
     scale = np.array([1.0, 1.0, 1.0, 1.0 / length, 1.0 / length, 1.0 / length]) / length
     compliance = compliance * np.outer(scale, scale) / modulus
     compliance = becas_stiffness_order(compliance)
+    strain_map = becas_stiffness_order(y * np.outer(scale, scale) / modulus)
     mass, mass_center, moments, area = _mass_properties(mesh)
     info = {
         "n_nodes": mesh.n_nodes,
@@ -382,4 +383,5 @@ def analyze_mesh(mesh: SectionMesh, check: bool = True) -> SectionProperties:
         area=area,
         n_elements=mesh.n_elements,
         info=info,
+        strain_map=strain_map,
     )

@@ -665,7 +665,7 @@ def report_markdown(data: Mapping[str, Any]) -> str:
     if "mass_per_length_kg_m" in section:
         lines.append(f"- mass per length: {_num(section['mass_per_length_kg_m'])} kg/m")
     if "clamp" in section:
-        held = section["clamp"] == "restrained-warping"
+        held = section["clamp"] != "free-warping"
         lines.append(
             f"- beam clamp: {section['clamp']}"
             + (

@@ -164,7 +164,7 @@ class ModelRunner:
             analysed = [analyze(section_from_case(case, float(s)), case.section_mesh) for s in stations]
             analysed_time = time.perf_counter() - start
             restraint = None
-            if case.beam.clamp is BeamClamp.RESTRAINED_WARPING:
+            if case.beam.clamp is not BeamClamp.FREE_WARPING:
                 from beam1d.section import case_end_compliance
 
                 restraint = case_end_compliance(case)
