@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import signal
 import time
 from pathlib import Path
 from typing import Any
 
 from hydrofoil import ConvergenceError, laminate_stiffness
 
-__all__ = ["cheap_fsi_case", "failing_above_three_degrees", "laminate_case", "slow_laminate_case"]
+__all__ = ["cheap_fsi_case", "dying_once", "failing_above_three_degrees", "laminate_case", "slow_laminate_case"]
 
 
 def cheap_fsi_case(case: Any) -> Any:
@@ -77,4 +78,18 @@ def failing_above_three_degrees(case: Any, recording: Path) -> dict[str, Any]:
     """`laminate_case`, but a case above alpha = 3 deg raises ConvergenceError with a history."""
     if case.alpha_deg > 3.0:
         raise ConvergenceError(f"test: no convergence at alpha = {case.alpha_deg:g} deg", [{"iteration": 1}])
+    return laminate_case(case, recording)
+
+
+def dying_once(case: Any, recording: Path) -> dict[str, Any]:
+    """`laminate_case`, but the first attempt of the case at alpha = 4 deg kills its own worker process.
+
+    The marker file (in the folder SWEEP_TEST_MARKERS) tells the second attempt, which dask schedules
+    on the restarted worker, that the first one died.
+    """
+    if case.alpha_deg == 4.0:
+        marker = Path(os.environ["SWEEP_TEST_MARKERS"]) / f"{case.name}.died"
+        if not marker.exists():
+            marker.write_text(str(os.getpid()))
+            os.kill(os.getpid(), signal.SIGKILL)
     return laminate_case(case, recording)

@@ -15,13 +15,14 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 SOURCE = ROOT / "src"
-PACKAGES = ("hydrofoil", "beam1d", "fem3d", "bem", "coupling")
+PACKAGES = ("foiltools", "hydrofoil", "beam1d", "fem3d", "bem", "coupling")
 ALLOWED = {
-    "hydrofoil": {"hydrofoil"},
-    "beam1d": {"hydrofoil", "beam1d"},
-    "fem3d": {"hydrofoil", "fem3d"},
-    "bem": {"hydrofoil", "bem"},
-    "coupling": {"hydrofoil", "beam1d", "fem3d", "bem", "coupling"},
+    "foiltools": {"foiltools"},
+    "hydrofoil": {"foiltools", "hydrofoil"},
+    "beam1d": {"foiltools", "hydrofoil", "beam1d"},
+    "fem3d": {"foiltools", "hydrofoil", "fem3d"},
+    "bem": {"foiltools", "hydrofoil", "bem"},
+    "coupling": {"foiltools", "hydrofoil", "beam1d", "fem3d", "bem", "coupling"},
 }
 HYDROFOIL_THIRD_PARTY = {"numpy", "scipy"}
 # optional sparse direct solvers of hydrofoil.sparse_solvers (shared by fem3d and the section's prism),
@@ -67,7 +68,7 @@ def test_hydrofoil_uses_numpy_and_scipy_only() -> None:
 def test_import_is_light() -> None:
     """Importing every package and the CLI loads neither gmsh, rerun, numba nor dask (lazy imports)."""
     code = (
-        "import sys, hydrofoil, beam1d, fem3d, bem, coupling, coupling.cli\n"
+        "import sys, foiltools, hydrofoil, beam1d, fem3d, bem, coupling, coupling.cli\n"
         "coupling.cli.build_parser()\n"
         "heavy = {'gmsh', 'rerun', 'numba', 'dask', 'distributed', 'matplotlib', 'skfem', 'meshio'}\n"
         "print(sorted(heavy & set(sys.modules)))\n"

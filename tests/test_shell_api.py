@@ -180,7 +180,7 @@ def test_read_shell_mesh_gmsh_physical_groups(tmp_path) -> None:
     """A gmsh rectangle with a physical surface and a physical root curve, read back through meshio."""
     gmsh = pytest.importorskip("gmsh")
     path = tmp_path / "plate.msh"
-    gmsh.initialize()
+    gmsh.initialize(interruptible=False)  # keep pytest's Ctrl-C handler
     try:
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.model.add("plate")

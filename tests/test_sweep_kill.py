@@ -1,4 +1,4 @@
-"""Killing a worker, then the whole sweep, loses no finished case; a rerun completes the rest (issue 10).
+"""Killing a worker, then the whole sweep, loses no finished case; a rerun completes the rest.
 
 A sweep of 16 cases of 0.3 s each runs in a separate process group on a 2-worker LocalCluster. After a
 few cases we SIGKILL the worker that ran one of them (the nanny restarts it and its case is retried),
@@ -9,6 +9,7 @@ must skip exactly those and finish the others.
 
 from __future__ import annotations
 
+import csv
 import json
 import os
 import signal
@@ -18,9 +19,9 @@ import textwrap
 import time
 from pathlib import Path
 
-from coupling.sweeps import SerialEngine, Sweep, read_record, run_sweep
+from coupling.sweeps import LocalClusterEngine, SerialEngine, Sweep, read_record, run_sweep
 from hydrofoil import load_case
-from sweep_functions import slow_laminate_case
+from sweep_functions import dying_once, slow_laminate_case
 
 ROOT = Path(__file__).resolve().parents[1]
 ALPHAS = (-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0, 4.0)
@@ -30,7 +31,7 @@ DRIVER = textwrap.dedent(
     import sys
     from coupling.sweeps import LocalClusterEngine, Sweep, run_sweep
     from hydrofoil import load_case
-    from sweep_functions import slow_laminate_case
+    from sweep_functions import dying_once, slow_laminate_case
 
     if __name__ == "__main__":
         sweep = Sweep(load_case(), {alphas}, (0.8, 1.2), (2.76,), out_dir=sys.argv[1])
@@ -88,3 +89,59 @@ def test_killed_worker_and_interrupted_sweep_lose_no_finished_case(tmp_path: Pat
     assert outcome.n_run == 2 * len(ALPHAS) - len(survivors)
     assert outcome.n_done == 2 * len(ALPHAS)
     assert all((out / "cases" / name).read_bytes() == content for name, content in survivors.items())
+
+
+def test_a_case_whose_worker_died_is_run_again_and_says_so(tmp_path: Path, monkeypatch) -> None:
+    """dask runs the task of a dead worker again on the restarted one: the record lists both attempts."""
+    monkeypatch.setenv("SWEEP_TEST_MARKERS", str(tmp_path))
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(ROOT / "src"), str(ROOT / "tests")]))
+    sweep = Sweep(load_case(), (2.0, 4.0), (0.8,), (2.76,), out_dir=tmp_path / "out")
+    outcome = run_sweep(sweep, dying_once, engine=LocalClusterEngine(workers=1), figures=False, progress=False)
+    assert outcome.n_done == 2 and outcome.n_retried == 1
+    retried = outcome.record("1d_U0.8_hc2.76_a+4")
+    died = int((tmp_path / "1d_U0.8_hc2.76_a+4.died").read_text())
+    assert retried["attempts"][0]["pid"] == died
+    assert len(retried["attempts"]) == 2 and retried["attempts"][1]["pid"] == retried["worker"]["pid"] != died
+    assert len(outcome.record("1d_U0.8_hc2.76_a+2")["attempts"]) == 1
+    manifest = json.loads((tmp_path / "out" / "sweep.json").read_text())
+    assert manifest["counts"]["retried"] == 1
+    assert {entry["name"]: entry["attempts"] for entry in manifest["cases"]} == {
+        "1d_U0.8_hc2.76_a+2": 1,
+        "1d_U0.8_hc2.76_a+4": 2,
+    }
+    assert not list((tmp_path / "out").rglob(".*.attempts"))
+
+
+def test_ctrl_c_of_the_client_keeps_the_tables_true_and_no_partial_file(tmp_path: Path) -> None:
+    """After Ctrl-C the cluster is shut down; sweep.json and summary.csv call every stored case done."""
+    out = tmp_path / "out"
+    script = tmp_path / "driver.py"
+    script.write_text(DRIVER.format(alphas=ALPHAS))
+    environment = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT / "src"), str(ROOT / "tests")]))
+    environment["SWEEP_TEST_CASE_SECONDS"] = "0.3"
+    driver = subprocess.Popen(  # SIGINT as in a terminal's foreground job (see test_compare_command.py)
+        [sys.executable, str(script), str(out)],
+        env=environment,
+        start_new_session=True,
+        stderr=subprocess.PIPE,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    try:
+        _wait_for(out, 3, time.monotonic() + 60.0)
+        driver.send_signal(signal.SIGINT)  # to the client only: it shuts the cluster down
+        driver.wait(timeout=60)
+    finally:
+        if driver.poll() is None:
+            os.killpg(driver.pid, signal.SIGKILL)
+            driver.wait(timeout=10)
+        driver.stderr.close()
+    stored = {path.stem for path in (out / "cases").glob("*.json") if read_record(path)["status"] == "done"}
+    manifest = json.loads((out / "sweep.json").read_text())
+    status = {entry["name"]: entry["status"] for entry in manifest["cases"]}
+    assert {name for name, state in status.items() if state == "done"} == stored
+    assert manifest["counts"]["done"] == len(stored) < 2 * len(ALPHAS)
+    with (out / "summary.csv").open() as table:
+        rows = {row["name"]: row["status"] for row in csv.DictReader(table)}
+    assert {name for name, state in rows.items() if state == "done"} == stored
+    assert not [path.name for path in out.rglob("*") if ".part" in path.name or path.name.endswith(".attempts")]
+    assert not (out / ".foilfsi.lock").exists()

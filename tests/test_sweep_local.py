@@ -35,7 +35,8 @@ CASE = load_case()
 
 def _physics(record: dict[str, Any]) -> dict[str, Any]:
     """A record without the keys that depend on where and when it ran."""
-    kept = {k: v for k, v in record.items() if k not in {"worker", "started_at", "finished_at", "time_s"}}
+    assert len(record["attempts"]) == 1  # no worker died
+    kept = {k: v for k, v in record.items() if k not in {"worker", "started_at", "finished_at", "time_s", "attempts"}}
     if kept.get("result"):
         kept["result"] = {k: v for k, v in kept["result"].items() if k != "execution"}
     if kept.get("error"):

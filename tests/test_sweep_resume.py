@@ -67,7 +67,7 @@ def test_rerun_skips_finished_cases_and_retries_failed_ones(tmp_path: Path) -> N
     finished = [c.name + ".json" for c, r in zip(first.cases, first.records, strict=True) if r["status"] == "done"]
     assert all(after[name] == before[name] for name in finished)  # not rewritten
     manifest = json.loads(second.manifest_path.read_text())
-    assert manifest["counts"] == {"cases": 8, "skipped": 4, "done": 4, "failed": 4, "pending": 0}
+    assert manifest["counts"] == {"cases": 8, "skipped": 4, "done": 4, "failed": 4, "pending": 0, "retried": 0}
 
 
 def test_changed_case_is_not_skipped(tmp_path: Path) -> None:

@@ -1,7 +1,7 @@
 """The ``foilfsi`` command line (argparse; one module per command in `coupling.commands`).
 
 Exit codes (interfaces.md): 0 success, 2 bad input (one line on stderr naming what to fix),
-3 non-convergence, 1 any other failure, 130 interrupted.
+3 non-convergence, 1 any other failure, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
 """
 
 from __future__ import annotations
@@ -73,8 +73,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     if getattr(args, "run", None) is None:
         parser.print_help(sys.stderr)
         return EXIT_BAD_INPUT
+    from coupling.interruption import handle_stop_signals
+
     try:
-        return int(args.run(args) or 0)
+        with handle_stop_signals():
+            return int(args.run(args) or 0)
     except InputError as error:
         print(f"foilfsi: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -84,9 +87,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # e.g. piped into `head`: not an error of ours
         sys.stdout = open(os.devnull, "w")
         return EXIT_OK
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as error:  # Ctrl-C (SIGINT) or SIGTERM: coupling.interruption
         print("foilfsi: interrupted; finished results were kept, no partial file was written", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return int(getattr(error, "exit_code", EXIT_INTERRUPTED))
     except Exception as error:  # a bug: say so in one line, the traceback on request
         if os.environ.get("FOILFSI_TRACEBACK"):
             traceback.print_exc()

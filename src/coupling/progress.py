@@ -13,6 +13,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any, TextIO
 
+from coupling.interruption import raise_if_interrupted
+
 __all__ = ["StageProgress"]
 
 
@@ -83,6 +85,7 @@ class StageProgress:
     @contextmanager
     def stage(self, description: str) -> Iterator[None]:
         """Time one stage and show it while it runs."""
+        raise_if_interrupted()
         index = self.done + 1
         if self.enabled:
             if self._rich is not None:
@@ -97,6 +100,7 @@ class StageProgress:
         finally:
             elapsed = time.perf_counter() - start
             self.durations[description] = self.durations.get(description, 0.0) + elapsed
+        raise_if_interrupted()
         self.done += 1
         if self.enabled:
             if self._rich is not None:

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from foiltools import gmsh_session
 from hydrofoil import Case, Fem3dMeshSizes, InputError, MeshLevel
 
 __all__ = ["FoilMesh", "face_keys", "foil_mesh", "oriented_faces", "span_layer_positions", "tetrahedron_volumes"]
@@ -202,8 +203,6 @@ def foil_mesh(case: Case, level: MeshLevel | None = None, sizes: Fem3dMeshSizes 
     -------
     FoilMesh
     """
-    import gmsh
-
     settings = case.fem3d
     if sizes is None:
         level = settings.level if level is None else level
@@ -216,13 +215,13 @@ def foil_mesh(case: Case, level: MeshLevel | None = None, sizes: Fem3dMeshSizes 
     thickness = foil.section.thickness * foil.chord
     max_size = thickness / sizes.thickness_elements
 
-    initialized_here = not gmsh.isInitialized()
-    if initialized_here:
-        gmsh.initialize(["-nopopup"], readConfigFiles=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.option.setNumber("General.NumThreads", 1)
-        gmsh.model.add("foil")
+    options = {
+        "General.NumThreads": 1,
+        "Mesh.MeshSizeMax": max_size,
+        "Mesh.MeshSizeExtendFromBoundary": 1,
+        "Mesh.Algorithm": 6,  # Frontal-Delaunay: regular triangles in the section
+    }
+    with gmsh_session("fem3d-foil", options) as gmsh:
         geo = gmsh.model.geo
         curves, _ = _section_curves(case, geo, 200)
         loop = geo.addCurveLoop(curves)
@@ -231,9 +230,6 @@ def foil_mesh(case: Case, level: MeshLevel | None = None, sizes: Fem3dMeshSizes 
             geo.mesh.setTransfiniteCurve(curve, sizes.chordwise_nodes, "Bump", settings.chord_bump)
         if len(curves) == 3:
             geo.mesh.setTransfiniteCurve(curves[2], 2)
-        gmsh.option.setNumber("Mesh.MeshSizeMax", max_size)
-        gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 1)
-        gmsh.option.setNumber("Mesh.Algorithm", 6)  # Frontal-Delaunay: regular triangles in the section
 
         y_station = y_layers[k_station]
         first = y_layers[1 : k_station + 1] / y_station
@@ -269,10 +265,6 @@ def foil_mesh(case: Case, level: MeshLevel | None = None, sizes: Fem3dMeshSizes 
         root = elements(2, [section], 2, 3)
         tip = elements(2, [tip_surface], 2, 3)
         station = elements(2, [station_surface], 2, 3)
-        gmsh.model.remove()
-    finally:
-        if initialized_here:
-            gmsh.finalize()
 
     # gmsh keeps a node on every geometry point (the spline's control points): drop the unused ones.
     used = np.unique(tetrahedra)

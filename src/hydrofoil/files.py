@@ -6,8 +6,11 @@ file.
 
 from __future__ import annotations
 
+import datetime
+import fcntl
 import json
 import os
+import sys
 import tempfile
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -18,7 +21,21 @@ import numpy as np
 
 from hydrofoil.errors import InputError
 
-__all__ = ["atomic_path", "ensure_writable_directory", "to_jsonable", "write_json_atomically", "write_text_atomically"]
+__all__ = [
+    "LOCK_FILE",
+    "atomic_path",
+    "claimed_directory",
+    "ensure_writable_directory",
+    "remove_partial_files",
+    "to_jsonable",
+    "write_json_atomically",
+    "write_text_atomically",
+]
+
+#: The lock file of an output directory in use (`claimed_directory`).
+LOCK_FILE = ".foilfsi.lock"
+# What `atomic_path` and `ensure_writable_directory` name their temporary files.
+_PARTIAL_PATTERNS = (".*.part*", ".write-test-*")
 
 
 def ensure_writable_directory(path: str | Path, field: str = "--out") -> Path:
@@ -32,8 +49,9 @@ def ensure_writable_directory(path: str | Path, field: str = "--out") -> Path:
     folder = Path(path)
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(dir=folder, prefix=".write-test-"):
-            pass
+        handle, name = tempfile.mkstemp(dir=folder, prefix=".write-test-")
+        os.close(handle)
+        Path(name).unlink(missing_ok=True)  # missing_ok: a run claiming the folder may clear it first
     except OSError as error:
         raise InputError(field, f"cannot write to directory {str(folder)!r} ({error.strerror or error})") from None
     return folder
@@ -91,3 +109,73 @@ def to_jsonable(value: Any) -> Any:
 def write_json_atomically(target: str | Path, data: Any, default: Callable[[Any], Any] | None = None) -> Path:
     """Write ``data`` as indented JSON, atomically."""
     return write_text_atomically(target, json.dumps(to_jsonable(data), indent=2, default=default) + "\n")
+
+
+def remove_partial_files(folder: str | Path) -> int:
+    """Delete the temporary files that writers killed mid-write left in ``folder`` and below; returns how many.
+
+    Only the names `atomic_path` and `ensure_writable_directory` give their temporary files are
+    removed (``.NAME.XXXX.part.SUFFIX``, ``.write-test-XXXX``); call it only on a folder no other run is
+    writing into (`claimed_directory` does).
+    """
+    removed = 0
+    for pattern in _PARTIAL_PATTERNS:
+        for path in Path(folder).rglob(pattern):
+            if path.is_file():
+                path.unlink(missing_ok=True)
+                removed += 1
+    return removed
+
+
+def _holder(lock: Path) -> str:
+    try:
+        text = lock.read_text(encoding="utf-8").strip()
+    except OSError:
+        return "another foilfsi run"
+    return text or "another foilfsi run"
+
+
+@contextmanager
+def claimed_directory(path: str | Path, field: str = "--out") -> Iterator[Path]:
+    """Create ``path`` if needed and hold it for this run: one run at a time writes into a directory.
+
+    The claim is an exclusive `fcntl.flock` on ``LOCK_FILE`` inside the directory (the operating
+    system drops it when the process ends in any way, a kill included); the file is removed when the
+    block ends. Once claimed, the temporary files of an earlier run that was killed are removed
+    (`remove_partial_files`).
+
+    Raises
+    ------
+    InputError
+        When the directory cannot be written, or another run holds it (naming that run).
+    """
+    folder = ensure_writable_directory(path, field)
+    lock = folder / LOCK_FILE
+    while True:
+        handle = open(lock, "a+", encoding="utf-8")  # held for the whole block
+        try:
+            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.close()
+            raise InputError(
+                field,
+                f"directory {str(folder)!r} is in use by {_holder(lock)}; wait for it to finish or choose another "
+                "directory",
+            ) from None
+        try:
+            same_file = os.fstat(handle.fileno()).st_ino == os.stat(lock).st_ino
+        except FileNotFoundError:
+            same_file = False
+        if same_file:
+            break
+        handle.close()  # the holder removed the file between our open and our lock: take the new one
+    try:
+        started = datetime.datetime.now().astimezone().isoformat(timespec="seconds")
+        handle.truncate(0)
+        handle.write(f"foilfsi run pid {os.getpid()} ({' '.join(sys.argv[1:3]) or 'python'}, since {started})\n")
+        handle.flush()
+        remove_partial_files(folder)
+        yield folder
+    finally:
+        lock.unlink(missing_ok=True)
+        handle.close()

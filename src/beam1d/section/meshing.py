@@ -52,6 +52,7 @@ from scipy.spatial import cKDTree
 from beam1d.section.contour import Contour, segments_intersections
 from beam1d.section.mesh import ElementGroup, ElementKind, SectionMesh, global_stiffness, mesh_quality_errors
 from beam1d.section.model import Section
+from foiltools import gmsh_session
 from hydrofoil.errors import InputError
 from hydrofoil.geometry import polygon_properties
 from hydrofoil.laminates import AngleReference, local_ply_angles
@@ -377,29 +378,18 @@ def _mesh_polygon(
     Returns the interior nodes (m, 2) and the triangles and quadrilaterals, with node numbers < n for the
     boundary vertices (in order) and n + k for interior node k.
     """
-    import gmsh
-
     n = len(boundary)
     spacing = np.linalg.norm(np.roll(boundary, -1, axis=0) - boundary, axis=1)
     sizes = 0.5 * (spacing + np.roll(spacing, 1))
     options = {
-        "General.Terminal": 0,
         "Mesh.MeshSizeExtendFromBoundary": 0,
         "Mesh.MeshSizeFromPoints": 0,
         "Mesh.MeshSizeFromCurvature": 0,
         "Mesh.Algorithm": 6 if quadrilaterals else 5,
         "Mesh.RecombinationAlgorithm": 1,
     }
-    # leave a gmsh session of the caller (e.g. the 3D model in the same process) as it was
-    owner = not gmsh.isInitialized()
-    if owner:
-        gmsh.initialize(readConfigFiles=False, interruptible=False)
-    previous_model = None if owner else gmsh.model.getCurrent()
-    saved = {name: gmsh.option.getNumber(name) for name in options}
-    try:
-        for option, value in options.items():
-            gmsh.option.setNumber(option, value)
-        gmsh.model.add("beam1d-section-core")
+    # nests inside a gmsh session of the caller (e.g. the 3D model in the same process)
+    with gmsh_session("beam1d-section-core", options) as gmsh:
         geo = gmsh.model.geo
         tags = [
             geo.addPoint(float(x), float(z), 0.0, float(size)) for (x, z), size in zip(boundary, sizes, strict=True)
@@ -424,15 +414,6 @@ def _mesh_polygon(
         node_tags, coordinates, _ = gmsh.model.mesh.getNodes()
         coordinates = np.asarray(coordinates).reshape(-1, 3)[:, :2]
         types, _, element_nodes = gmsh.model.mesh.getElements(2, surface)
-    finally:
-        if owner:
-            gmsh.finalize()
-        else:
-            gmsh.model.remove()
-            for option, value in saved.items():
-                gmsh.option.setNumber(option, value)
-            if previous_model:
-                gmsh.model.setCurrent(previous_model)
     # gmsh tags -> our numbering: boundary vertices by position, the others appended
     tree = cKDTree(boundary)
     distance, nearest = tree.query(coordinates)

@@ -78,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the comparison (or the suite) and print where the files are."""
     from coupling.progress import StageProgress
     from hydrofoil import MeshLevel, load_case
-    from hydrofoil.files import ensure_writable_directory
+    from hydrofoil.files import claimed_directory
 
     level = MeshLevel(args.mesh) if args.mesh else None
     alphas = parse_alphas(args.alpha) if args.alpha else None
@@ -89,25 +89,30 @@ def run(args: argparse.Namespace) -> int:
             from hydrofoil.errors import InputError
 
             raise InputError("--case", "the suite runs its own embedded cases; give --case without --suite")
-        out = ensure_writable_directory(args.out or "compare-suite")
-        suite.clear_previous_outputs(out)
-        with StageProgress(suite.stage_count(quick=args.quick), "compare --suite") as progress:
-            data = suite.run_suite(
-                out, quick=args.quick, progress=progress, record=not args.no_recording, fem3d_level=level, alphas=alphas
-            )
+        with claimed_directory(args.out or "compare-suite") as out:
+            suite.clear_previous_outputs(out)
+            with StageProgress(suite.stage_count(quick=args.quick), "compare --suite") as progress:
+                data = suite.run_suite(
+                    out,
+                    quick=args.quick,
+                    progress=progress,
+                    record=not args.no_recording,
+                    fem3d_level=level,
+                    alphas=alphas,
+                )
         summary_text = suite.format_suite(data)
         recording = out / "suite.rrd"
     else:
         from coupling.studies import compare
 
         case = load_case(args.case)
-        out = ensure_writable_directory(args.out or "compare")
-        compare.clear_previous_outputs(out)
         settings = compare.compare_settings(
             case, quick=args.quick, fem3d_level=level, alphas_3d=alphas, alphas_1d=alphas
         )
-        with StageProgress(compare.stage_count(settings), f"compare {case.name}") as progress:
-            data = compare.run_compare(case, out, settings, progress=progress, record=not args.no_recording)
+        with claimed_directory(args.out or "compare") as out:
+            compare.clear_previous_outputs(out)
+            with StageProgress(compare.stage_count(settings), f"compare {case.name}") as progress:
+                data = compare.run_compare(case, out, settings, progress=progress, record=not args.no_recording)
         summary_text = compare.format_compare(data)
         recording = out / "compare.rrd"
     if args.json:

@@ -37,22 +37,22 @@ def register(subparsers: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the study."""
     from hydrofoil import load_case
-    from hydrofoil.files import ensure_writable_directory
+    from hydrofoil.files import claimed_directory
 
     case = load_case(args.case)
-    out = ensure_writable_directory(args.out)
     study = importlib.import_module(_STUDIES[args.study])
-    record = study.run_convergence(case, out)
-    from coupling.provenance import case_record, software_versions
-    from coupling.record import convergence_quantities, record_convergence
+    with claimed_directory(args.out) as out:
+        record = study.run_convergence(case, out)
+        from coupling.provenance import case_record, software_versions
+        from coupling.record import convergence_quantities, record_convergence
 
-    if convergence_quantities(record):
-        record_convergence(
-            {"study": args.study, **record},
-            out / f"{args.study}_convergence.rrd",
-            recording_id=f"convergence-{args.study}-{case.name}",
-            properties={"case": case_record(case), "versions": software_versions()},
-        )
+        if convergence_quantities(record):
+            record_convergence(
+                {"study": args.study, **record},
+                out / f"{args.study}_convergence.rrd",
+                recording_id=f"convergence-{args.study}-{case.name}",
+                properties={"case": case_record(case), "versions": software_versions()},
+            )
     if args.json:
         print_json(record)
     else:

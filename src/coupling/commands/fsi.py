@@ -81,12 +81,21 @@ def _format(record: dict[str, Any]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Solve and report."""
-    from coupling.fsi import StructureKind, run_fsi
-    from hydrofoil import ConvergenceError, InputError, MeshLevel, load_case
-    from hydrofoil.files import ensure_writable_directory, write_json_atomically
+    from hydrofoil import load_case
+    from hydrofoil.files import claimed_directory
 
     case = load_case(args.case)
-    out: Path | None = ensure_writable_directory(args.out) if args.out else None
+    if args.out is None:
+        return _solve_and_report(args, case, None)
+    with claimed_directory(args.out) as out:
+        return _solve_and_report(args, case, out)
+
+
+def _solve_and_report(args: argparse.Namespace, case: Any, out: Path | None) -> int:
+    from coupling.fsi import StructureKind, run_fsi
+    from hydrofoil import ConvergenceError, InputError, MeshLevel
+    from hydrofoil.files import write_json_atomically
+
     conditions = case.conditions
     alpha = max(conditions.alphas_deg) if args.alpha is None else args.alpha
     speed = conditions.validation_speed if args.speed is None else args.speed

@@ -99,19 +99,21 @@ def _format(report: dict[str, Any]) -> str:
 def run(args: argparse.Namespace) -> int:
     """Analyse (or run the convergence study) and print."""
     from hydrofoil import load_case
-    from hydrofoil.files import ensure_writable_directory, to_jsonable, write_json_atomically
+    from hydrofoil.files import claimed_directory, to_jsonable, write_json_atomically
 
     case = load_case(args.case)
     if args.convergence:
         from coupling.studies.section_convergence import format_convergence, run_convergence
 
-        out = ensure_writable_directory(args.out or "section-convergence")
-        record = run_convergence(case, out)
+        with claimed_directory(args.out or "section-convergence") as out:
+            record = run_convergence(case, out)
         print_json(record) if args.json else print(format_convergence(record))
         return 0
-    report = to_jsonable(section_report(case))
-    if args.out is not None:
-        out = ensure_writable_directory(args.out)
-        write_json_atomically(out / "section.json", report)
+    if args.out is None:
+        report = to_jsonable(section_report(case))
+    else:
+        with claimed_directory(args.out) as out:
+            report = to_jsonable(section_report(case))
+            write_json_atomically(out / "section.json", report)
     print_json(report) if args.json else print(_format(report))
     return 0

@@ -95,6 +95,7 @@ def _outcome_record(outcome: Any) -> dict[str, Any]:
         "run": outcome.n_run,
         "done": outcome.n_done,
         "failed": outcome.n_failed,
+        "retried": outcome.n_retried,
         "failures": failed,
         "summary_csv": str(outcome.summary_path),
         "figures": [str(path) for path in outcome.figure_paths],
@@ -108,6 +109,11 @@ def _format(record: dict[str, Any]) -> str:
         f"{record['engine']}: {record['done']} done, {record['failed']} failed, {record['time_s']:.3g} s",
         f"  per-case results: {record['out']}/cases/   summary: {record['summary_csv']}",
     ]
+    if record["retried"]:
+        lines.append(
+            f"  {record['retried']} case(s) ran again on another worker after the worker running them died "
+            "(see 'attempts' in their records)"
+        )
     if record["figures"]:
         lines.append("  figures: " + ", ".join(record["figures"]))
     lines.extend(f"  failed {f['name']}: {f['error']}: {f['message']}" for f in record["failures"][:10])

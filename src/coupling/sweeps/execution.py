@@ -46,16 +46,17 @@ from coupling.sweeps.storage import (
     RECORD_FORMAT,
     SUMMARY_FILE,
     CaseState,
+    attempts_path,
     case_state,
     read_record,
     record_path,
     recording_path,
-    remove_partial_files,
+    remove_attempt_files,
     summary_rows,
     write_summary_csv,
 )
 from hydrofoil.errors import ConvergenceError, InputError
-from hydrofoil.files import ensure_writable_directory, to_jsonable, write_json_atomically
+from hydrofoil.files import claimed_directory, remove_partial_files, to_jsonable, write_json_atomically
 
 __all__ = [
     "DASK_INSTALL_HINT",
@@ -279,6 +280,7 @@ def execute_case(function: CaseFunction, case: SweepCase, key: str, out_dir: str
     recording.unlink(missing_ok=True)  # a recording of earlier inputs must not pass for this one
     record = _base_record(function, case, key)
     record["started_at"] = _now()
+    attempts = _note_attempt(Path(out_dir), case.name, record["started_at"])
     start = time.perf_counter()
     try:
         result = to_jsonable(dict(function(case, recording)))
@@ -290,16 +292,44 @@ def execute_case(function: CaseFunction, case: SweepCase, key: str, out_dir: str
     record["finished_at"] = _now()
     record["recording"] = recording.name if recording.is_file() else None
     record["worker"] = {"host": socket.gethostname(), "pid": os.getpid()}
+    record["attempts"] = attempts
     write_json_atomically(record_path(Path(out_dir), case.name), record)
+    attempts_path(Path(out_dir), case.name).unlink(missing_ok=True)
     return record
 
 
-def _client_failure_record(function: Callable[..., Any], case: SweepCase, key: str, error: BaseException) -> dict:
+def _note_attempt(out_dir: Path, name: str, started_at: str) -> list[dict[str, Any]]:
+    """Add this attempt to the case's attempt file; returns every attempt so far, this one last.
+
+    A case whose worker died mid-case is run again by dask on another worker: the earlier attempts
+    found in the file are the ones that did not finish, and the record reports them.
+    """
+    path = attempts_path(out_dir, name)
+    try:
+        earlier = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        earlier = []
+    attempts = [
+        *(earlier if isinstance(earlier, list) else []),
+        {"host": socket.gethostname(), "pid": os.getpid(), "started_at": started_at},
+    ]
+    write_json_atomically(path, attempts)
+    return attempts
+
+
+def _client_failure_record(
+    function: Callable[..., Any], case: SweepCase, key: str, error: BaseException, out_dir: Path
+) -> dict:
     """The record of a case whose task failed outside the case function (e.g. its worker died)."""
     record = _base_record(function, case, key)
     text = "".join(traceback.format_exception(error))
     record.update(status="failed", result=None, error=_error_record(error, text), recording=None)
     record.update(started_at=None, finished_at=_now(), time_s=None, worker=None)
+    path = attempts_path(out_dir, case.name)
+    try:
+        record["attempts"] = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        record["attempts"] = []
     return record
 
 
@@ -334,7 +364,7 @@ def _dask_results(client: Any, function: CaseFunction, tasks: _Tasks, out_dir: P
         try:
             record = future.result()
         except Exception as error:  # the worker died, the task was cancelled, ...
-            record = _client_failure_record(function, case, key, error)
+            record = _client_failure_record(function, case, key, error, out_dir)
             write_json_atomically(record_path(out_dir, case.name), record)
         else:
             path = record_path(out_dir, case.name)
@@ -539,6 +569,11 @@ class SweepOutcome:
         """Cases recorded as failed."""
         return sum(record is not None and record.get("status") == "failed" for record in self.records)
 
+    @property
+    def n_retried(self) -> int:
+        """Cases that dask ran again because the worker running them died (their records list the attempts)."""
+        return sum(record is not None and len(record.get("attempts") or ()) > 1 for record in self.records)
+
     def record(self, name: str) -> dict[str, Any] | None:
         """The record of the case called ``name``."""
         for case, record in zip(self.cases, self.records, strict=True):
@@ -568,6 +603,7 @@ def _write_manifest(
                 "found": state.value,
                 "status": "pending" if record is None else record.get("status"),
                 "time_s": None if record is None else record.get("time_s"),
+                "attempts": None if record is None else len(record.get("attempts") or [None]),
             }
         )
     manifest = {
@@ -582,6 +618,7 @@ def _write_manifest(
             "done": sum(r is not None and r.get("status") == "done" for r in records),
             "failed": sum(r is not None and r.get("status") == "failed" for r in records),
             "pending": sum(r is None for r in records),
+            "retried": sum(r is not None and len(r.get("attempts") or ()) > 1 for r in records),
         },
         "cases": entries,
     }
@@ -632,45 +669,60 @@ def run_sweep(
     if not isinstance(engine, SerialEngine):
         require_distributed()
     # Absolute: the workers of an external cluster do not share this process's working directory.
-    out_dir = ensure_writable_directory(sweep.out_dir).resolve()
-    remove_partial_files(out_dir)
-    cases = sweep_cases(sweep)
-    keys = [case_key(case, function) for case in cases]
-    found = [read_record(record_path(out_dir, case.name)) for case in cases]
-    states = [case_state(record, key) for record, key in zip(found, keys, strict=True)]
-    records: list[dict[str, Any] | None] = [
-        record if state is CaseState.FINISHED else None for record, state in zip(found, states, strict=True)
-    ]
-    tasks = [
-        (case, key) for case, key, state in zip(cases, keys, states, strict=True) if state is not CaseState.FINISHED
-    ]
-    manifest_path = out_dir / MANIFEST_FILE
-    summary_path = out_dir / SUMMARY_FILE
-    description = engine.describe()
+    with claimed_directory(Path(sweep.out_dir).resolve()) as out_dir:
+        remove_attempt_files(out_dir)
+        cases = sweep_cases(sweep)
+        keys = [case_key(case, function) for case in cases]
+        found = [read_record(record_path(out_dir, case.name)) for case in cases]
+        states = [case_state(record, key) for record, key in zip(found, keys, strict=True)]
+        records: list[dict[str, Any] | None] = [
+            record if state is CaseState.FINISHED else None for record, state in zip(found, states, strict=True)
+        ]
+        tasks = [
+            (case, key) for case, key, state in zip(cases, keys, states, strict=True) if state is not CaseState.FINISHED
+        ]
+        manifest_path = out_dir / MANIFEST_FILE
+        summary_path = out_dir / SUMMARY_FILE
+        description = engine.describe()
 
-    def write_tables(finished: bool) -> None:
-        write_summary_csv(summary_path, summary_rows(records, [case.name for case in cases]))
-        _write_manifest(manifest_path, sweep, cases, keys, states, records, description, function, started_at, finished)
+        def write_tables(finished: bool) -> None:
+            write_summary_csv(summary_path, summary_rows(records, [case.name for case in cases]))
+            _write_manifest(
+                manifest_path, sweep, cases, keys, states, records, description, function, started_at, finished
+            )
 
-    write_tables(finished=False)
-    show = sys.stderr.isatty() if progress is None else progress
-    try:
-        if tasks:
-            # closing(): an interrupt shuts the cluster down at once, not when the generator is collected.
-            with (
-                _Progress(len(cases), len(cases) - len(tasks), show) as bar,
-                closing(_results(engine, function, tasks, out_dir)) as results,
-            ):
-                for record in results:
-                    records[int(record["index"])] = record
-                    bar.advance(record)
-    finally:
-        write_tables(finished=True)
-    figure_paths: tuple[Path, ...] = ()
-    if figures:
-        from coupling.sweeps.figures import write_figures
+        write_tables(finished=False)
+        show = sys.stderr.isatty() if progress is None else progress
+        try:
+            if tasks:
+                # closing(): an interrupt shuts the cluster down at once, not when the generator is collected.
+                with (
+                    _Progress(len(cases), len(cases) - len(tasks), show) as bar,
+                    closing(_results(engine, function, tasks, out_dir)) as results,
+                ):
+                    for record in results:
+                        records[int(record["index"])] = record
+                        bar.advance(record)
+        finally:
+            # Workers store their records themselves: after an interrupt, some finished cases were
+            # stored but not yet reported to this client.
+            for index, (case, key) in enumerate(zip(cases, keys, strict=True)):
+                if records[index] is None:
+                    stored = read_record(record_path(out_dir, case.name))
+                    if case_state(stored, key) is CaseState.FINISHED or (
+                        stored is not None
+                        and stored.get("key") == key
+                        and (stored.get("finished_at") or "") >= started_at
+                    ):
+                        records[index] = stored
+            remove_attempt_files(out_dir)
+            remove_partial_files(out_dir)  # of workers stopped mid-write when the cluster was shut down
+            write_tables(finished=True)
+        figure_paths: tuple[Path, ...] = ()
+        if figures:
+            from coupling.sweeps.figures import write_figures
 
-        figure_paths = write_figures(sweep, cases, records, out_dir)
+            figure_paths = write_figures(sweep, cases, records, out_dir)
     return SweepOutcome(
         sweep=sweep,
         cases=cases,

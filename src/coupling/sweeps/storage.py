@@ -31,12 +31,13 @@ __all__ = [
     "RECORD_FORMAT",
     "SUMMARY_FILE",
     "CaseState",
+    "attempts_path",
     "case_state",
     "flatten_scalars",
     "read_record",
     "record_path",
     "recording_path",
-    "remove_partial_files",
+    "remove_attempt_files",
     "summary_rows",
     "write_summary_csv",
 ]
@@ -87,13 +88,16 @@ def case_state(record: Mapping[str, Any] | None, key: str) -> CaseState:
     return CaseState.FINISHED
 
 
-def remove_partial_files(out_dir: Path) -> int:
-    """Delete temporary files left by writers that were killed mid-write; returns how many."""
+def attempts_path(out_dir: Path, name: str) -> Path:
+    """The attempt file of case ``name`` while it runs (who started it, when; removed with its record)."""
+    return Path(out_dir) / CASES_FOLDER / f".{name}.attempts"
+
+
+def remove_attempt_files(out_dir: Path) -> int:
+    """Delete the attempt files of cases that are not running (call with the folder claimed); returns how many."""
     folder = Path(out_dir) / CASES_FOLDER
-    if not folder.is_dir():
-        return 0
     removed = 0
-    for path in folder.glob(".*.part*"):
+    for path in folder.glob(".*.attempts") if folder.is_dir() else ():
         path.unlink(missing_ok=True)
         removed += 1
     return removed
@@ -134,6 +138,7 @@ def summary_rows(records: Sequence[Mapping[str, Any] | None], names: Sequence[st
         row["status"] = record.get("status", "missing")
         row.update({key: record.get("parameters", {}).get(key) for key in _PARAMETER_COLUMNS})
         row["time_s"] = record.get("time_s")
+        row["attempts"] = len(record.get("attempts") or [None])
         error = record.get("error") or {}
         row["error"] = f"{error.get('type', '')}: {error.get('message', '')}" if error else ""
         row.update({f"result.{k}": v for k, v in flatten_scalars(record.get("result") or {}).items()})
@@ -146,7 +151,7 @@ def _columns(rows: Iterable[Mapping[str, Any]]) -> list[str]:
     results = {key for row in rows for key in row if key.startswith("result.")}
     leading = [f"result.{key}" for key in _LEADING_RESULT_COLUMNS if f"result.{key}" in results]
     rest = sorted(results - set(leading))
-    return [*fixed, *leading, *rest, "time_s", "error"]
+    return [*fixed, *leading, *rest, "time_s", "attempts", "error"]
 
 
 def _cell(value: Any) -> Any:
