@@ -75,3 +75,29 @@ def rrd_verify(tmp_path: Path):
         )
 
     return verify
+
+
+@pytest.fixture(scope="session")
+def headless_viewer():
+    """The real rerun viewer, headless (`coupling.viewer.HeadlessViewer`), shared by the session.
+
+    It needs a Vulkan driver: without a GPU, Mesa's software one (``apt-get install -y
+    mesa-vulkan-drivers``, which .ci/run installs when apt is there). Without one the viewer cannot
+    start and the tests that use it are skipped, saying so.
+    """
+    import sys
+
+    from coupling.viewer import HeadlessViewer, vulkan_available
+
+    if not Path(sys.executable).with_name("rerun").exists():
+        pytest.skip("the rerun viewer is not installed next to this python")
+    if not vulkan_available():
+        pytest.skip("no Vulkan driver for the rerun viewer: apt-get install -y mesa-vulkan-drivers")
+    with HeadlessViewer() as viewer:
+        yield viewer
+
+
+def assert_opens_in_the_viewer(viewer, path: Path, screenshot: Path | None = None) -> None:
+    """The viewer loads ``path`` and logs no error (its report is the failure message)."""
+    report = viewer.look(path, screenshot)
+    assert report.opened, report.describe()

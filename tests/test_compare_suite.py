@@ -81,9 +81,10 @@ def test_verdict_thresholds_and_the_fsi_floor() -> None:
     )
 
 
-def test_one_case_suite_run_writes_the_summary(tmp_path: Path) -> None:
-    """The suite on the reduced paper foil only: suite.json, suite.md and suite.rrd, a verdict."""
-    from conftest import reduced_case_file
+def test_one_case_suite_run_writes_the_summary(tmp_path: Path, headless_viewer) -> None:
+    """The suite on the reduced paper foil only: suite.json, suite.md and suite.rrd (which the rerun viewer
+    opens without an error), a verdict."""
+    from conftest import assert_opens_in_the_viewer, reduced_case_file
     from coupling import record
 
     case_file = reduced_case_file(tmp_path)
@@ -101,3 +102,4 @@ def test_one_case_suite_run_writes_the_summary(tmp_path: Path) -> None:
     )
     assert values[0] == pytest.approx(100 * row["worst_station_displacement"])
     assert data["cases"]["reduced-naca0015"]["fsi_alpha_deg"] == [4.0]
+    assert_opens_in_the_viewer(headless_viewer, out / "suite.rrd", tmp_path / "suite.png")

@@ -3,7 +3,8 @@
 Checks that what was logged equals what the study computed: the FSI tip-displacement series equal the
 runs' histories, the spanwise bar charts the models' spanwise records, the surfaces' topology is
 static and logged once while positions follow the iterations, the blueprint lays the 3D and 1D views
-side by side, the properties hold the case, settings and versions, and ``rerun rrd verify`` passes.
+side by side, the properties hold the case, settings and versions, ``rerun rrd verify`` passes and
+the real rerun viewer (headless) opens the file without an error.
 """
 
 from __future__ import annotations
@@ -102,7 +103,7 @@ def test_properties_and_report(recording) -> None:
 
     path, _ = recording
     columns = RrdReader(path).store().schema().column_names_for(include_properties=True)
-    for name in ("property:case:name", "property:settings:bem.chordwise_panels", "property:versions:rerun-sdk"):
+    for name in ("property:case:name", "property:settings:bem/chordwise_panels", "property:versions:rerun-sdk"):
         assert name in columns
     (text,) = record.read_component(path, "/report", "TextDocument:text")
     assert text.startswith("# 1D equivalent beam vs 3D model: reduced-naca0015")
@@ -112,3 +113,20 @@ def test_rrd_verify(recording, rrd_verify) -> None:
     path, _ = recording
     completed = rrd_verify(path)
     assert completed.returncode == 0, completed.stderr
+
+
+def test_opens_in_the_viewer(recording, headless_viewer, tmp_path: Path) -> None:
+    from conftest import assert_opens_in_the_viewer
+
+    path, _ = recording
+    assert_opens_in_the_viewer(headless_viewer, path, tmp_path / "compare.png")
+
+
+def test_property_names_stay_distinct_in_the_viewer(recording) -> None:
+    """Every property name of the recording is its own column after the viewer's name normalisation."""
+    from rerun.chunk import RrdReader
+
+    path, _ = recording
+    columns = RrdReader(path).store().schema().column_names_for(include_properties=True)
+    names = [column.split(":", 2)[2] for column in columns if column.startswith("property:")]
+    assert len(names) > 50 and record.colliding_names(names) == []

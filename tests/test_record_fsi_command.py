@@ -15,8 +15,8 @@ from coupling import record
 from coupling.cli import main
 
 
-def test_fsi_out_writes_the_recording(tmp_path: Path) -> None:
-    from conftest import reduced_case_file
+def test_fsi_out_writes_the_recording(tmp_path: Path, headless_viewer) -> None:
+    from conftest import assert_opens_in_the_viewer, reduced_case_file
 
     out = tmp_path / "out"
     code = main(
@@ -33,3 +33,4 @@ def test_fsi_out_writes_the_recording(tmp_path: Path) -> None:
     assert pressure.shape == (result["settings"]["n_fluid_panels"],) and np.all(np.isfinite(pressure))
     (summary,) = record.read_component(path, "/summary", "TextDocument:text")
     assert f"| iterations | {result['iterations']} |" in summary
+    assert_opens_in_the_viewer(headless_viewer, path, tmp_path / "fsi.png")

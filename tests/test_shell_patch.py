@@ -10,10 +10,16 @@ Pure-moment patch test of ../shared/notes/fem3d.md §3: the foil laminate (taffe
 B != 0) under a uniform moment M11 = 1 N m/m with free supports must give the CLT strains
 [eps0; kappa] = ABD^-1 [0, 0, 0, 1, 0, 0] exactly; it checks B, D16 and the sign conventions together.
 
-Tolerance 1e-10: both elements pass the patch test exactly, so only round-off remains. Errors are
-measured on the strains at the laminate faces (eps0 + z kappa at z = +-t/2) relative to their largest
-value, and on the nodal translations relative to the largest one, so that quantities of different units
-are not mixed.
+Both elements pass the patch test exactly, so only round-off remains. A backward-stable solve of
+K u = f has a relative error up to about cond(K) eps (Higham, "Accuracy and Stability of Numerical
+Algorithms", 2nd ed., 2002, §7.1), with the condition number of the free block after Jacobi scaling
+(which removes the units mixed in one system: rotations and translations, membrane and bending);
+the tolerance is 100 cond(K) eps, the factor for the strain recovery and for the differences of
+summation order between solver builds and thread counts. It ranges from 5e-13 (flat patch) to 3e-8
+(rotated patch), far below the errors of a failed patch test (1e-3 and more). Errors are measured
+on the strains at the laminate faces (eps0 + z kappa at z = +-t/2) relative to their largest value,
+and on the nodal translations relative to the largest one, so that quantities of different units are
+not mixed.
 """
 
 from __future__ import annotations
@@ -40,7 +46,15 @@ PATCH_NODES = np.array(
 PATCH_QUADS = np.array([[0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7], [4, 5, 6, 7]])
 PATCH_TRIANGLES = np.concatenate([PATCH_QUADS[:, [0, 1, 2]], PATCH_QUADS[:, [0, 2, 3]]])
 BOUNDARY = np.arange(4)
-TOLERANCE = 1e-10
+
+
+def round_off_tolerance(matrix, fixed: np.ndarray) -> float:
+    """100 cond(K_ff) eps: the round-off a backward-stable solve of the free block may show (module doc)."""
+    dense = np.asarray(matrix.todense())
+    free = np.setdiff1d(np.arange(dense.shape[0]), fixed)
+    block = dense[np.ix_(free, free)]
+    scale = 1.0 / np.sqrt(np.diag(block))
+    return 100.0 * np.finfo(float).eps * float(np.linalg.cond(block * np.outer(scale, scale)))
 
 
 def foil_laminate() -> Laminate:
@@ -97,8 +111,9 @@ def test_macneal_harder_patch_displacement(cells: np.ndarray, kind: str, seed: i
     expected = face_strains(membrane, curvature, laminate.thickness)
     found = face_strains(strains.membrane, strains.curvature, laminate.thickness)
     error_strain = np.abs(found - expected[:, None, :]).max() / np.abs(expected).max()
-    assert error_u < TOLERANCE
-    assert error_strain < TOLERANCE
+    tolerance = round_off_tolerance(matrix, fixed)
+    assert error_u < tolerance
+    assert error_strain < tolerance
 
 
 @pytest.mark.parametrize("cells", [PATCH_TRIANGLES, PATCH_QUADS], ids=["Shell3", "Shell4"])
@@ -131,7 +146,7 @@ def test_pure_moment_patch_foil_laminate(cells: np.ndarray) -> None:
     assert np.abs(reference.b).max() > 1.0  # B != 0 (N)
     found = face_strains(strains.membrane, strains.curvature, laminate.thickness)
     wanted = face_strains(expected[:3], expected[3:], laminate.thickness)
-    assert np.abs(found - wanted[:, None, :]).max() / np.abs(wanted).max() < TOLERANCE
+    assert np.abs(found - wanted[:, None, :]).max() / np.abs(wanted).max() < round_off_tolerance(matrix, fixed)
 
 
 @pytest.mark.parametrize("cells", [PATCH_TRIANGLES, PATCH_QUADS], ids=["Shell3", "Shell4"])
@@ -162,7 +177,7 @@ def test_membrane_force_patch_foil_laminate(cells: np.ndarray) -> None:
     expected = np.linalg.solve(laminate_stiffness(laminate).abd(), np.concatenate([resultants, np.zeros(3)]))
     found = face_strains(strains.membrane, strains.curvature, laminate.thickness)
     wanted = face_strains(expected[:3], expected[3:], laminate.thickness)
-    assert np.abs(found - wanted[:, None, :]).max() / np.abs(wanted).max() < TOLERANCE
+    assert np.abs(found - wanted[:, None, :]).max() / np.abs(wanted).max() < round_off_tolerance(matrix, fixed)
 
 
 def rigid_body_modes(nodes: np.ndarray) -> np.ndarray:

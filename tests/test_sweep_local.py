@@ -88,7 +88,7 @@ run_sweep(Sweep(cheap_fsi_case(load_case()), (0.0, 4.0), (0.8, 1.2), (2.76,), ou
 
 
 @pytest.mark.filterwarnings("ignore::UserWarning")  # the coarse free surface resolves the waves poorly
-def test_real_1d_fsi_cases_on_a_local_cluster_match_serial(tmp_path: Path) -> None:
+def test_real_1d_fsi_cases_on_a_local_cluster_match_serial(tmp_path: Path, headless_viewer) -> None:
     """4 coupled 1D FSI cases (2 angles x 2 speeds, h/c = 2.76): cluster records == serial records.
 
     Every case also writes its rerun recording (`coupling.record.record_fsi`).
@@ -135,3 +135,7 @@ def test_real_1d_fsi_cases_on_a_local_cluster_match_serial(tmp_path: Path) -> No
     history = last["result"]["history"]
     assert iterations.tolist() == [row["iteration"] for row in history]
     assert forces.tolist() == [row["force_n"] for row in history]
+    from conftest import assert_opens_in_the_viewer
+
+    for record in distributed.records:  # each case's recording opens in the real viewer
+        assert_opens_in_the_viewer(headless_viewer, tmp_path / "dask" / "cases" / record["recording"])

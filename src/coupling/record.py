@@ -34,9 +34,10 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import shutil
 import subprocess
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -52,7 +53,9 @@ __all__ = [
     "ITERATION",
     "MODEL_COLORS",
     "RecordingFile",
+    "colliding_names",
     "colormap",
+    "column_name",
     "convergence_blueprint",
     "convergence_quantities",
     "flattened",
@@ -210,12 +213,16 @@ def open_viewer(path: str | Path) -> str:
 
 
 def flattened(record: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    """A nested mapping flattened to ``{"a.b.c": value}`` with JSON-like leaves (numbers, text, lists)."""
+    """A nested mapping flattened to ``{"a/b/c": value}`` with JSON-like leaves (numbers, text, lists).
+
+    The key path is joined with ``/``, which the rerun viewer keeps in names (``.`` it turns into
+    ``_``, so ``fem3d.level`` would clash with a key ``fem3d_level``: `column_name`).
+    """
     flat: dict[str, Any] = {}
     for key, value in record.items():
         name = f"{prefix}{key}"
         if isinstance(value, Mapping):
-            flat.update(flattened(value, name + "."))
+            flat.update(flattened(value, name + "/"))
         elif hasattr(value, "value") and hasattr(type(value), "__members__"):  # enums
             flat[name] = value.value
         elif isinstance(value, (bool, int, float, str, np.generic)):
@@ -228,15 +235,43 @@ def flattened(record: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return flat
 
 
+def column_name(name: str) -> str:
+    """The name a field gets as an Arrow column in the rerun viewer.
+
+    The viewer turns ``.``, ``-`` and white space in component and property names into ``_`` when it
+    builds its tables (measured with rerun 0.41: other characters, ``/`` and ``:`` included, are kept)
+    and refuses to open a recording where two different names become equal ("Fail to merge field ...
+    due to conflicting metadata"), even across property groups; ``rerun rrd verify`` accepts such a file.
+    """
+    return re.sub(r"[.\-\s]", "_", name)
+
+
+def colliding_names(names: Iterable[str]) -> list[tuple[str, ...]]:
+    """The groups of distinct ``names`` that are equal after `column_name` (empty when there are none)."""
+    groups: dict[str, set[str]] = {}
+    for name in names:
+        groups.setdefault(column_name(name), set()).add(name)
+    return [tuple(sorted(group)) for group in groups.values() if len(group) > 1]
+
+
 def log_properties(stream: Any, properties: Mapping[str, Mapping[str, Any]]) -> None:
     """Recording properties (``/__properties/<group>``), e.g. ``{"case": ..., "settings": ..., "versions": ...}``.
 
-    Nested mappings are flattened to dotted keys (`flattened`); lists of numbers stay arrays.
+    Nested mappings are flattened to ``/``-joined keys (`flattened`); lists of numbers stay arrays.
+
+    Raises
+    ------
+    ValueError
+        When two different keys, in one group or in two, would have the same column name in the
+        viewer (`colliding_names`): the viewer could not open the file.
     """
     import rerun as rr
 
-    for group, values in properties.items():
-        flat = flattened(values)
+    groups = {group: flattened(values) for group, values in properties.items()}
+    collisions = colliding_names(name for flat in groups.values() for name in flat)
+    if collisions:
+        raise ValueError(f"recording properties: names the rerun viewer would take for one: {collisions}")
+    for group, flat in groups.items():
         if flat:
             stream.send_property(group, rr.AnyValues(**flat))
 
