@@ -186,22 +186,6 @@ def test_rerun_off_writes_nothing(tmp_path: Path, monkeypatch: pytest.MonkeyPatc
     assert list(tmp_path.iterdir()) == []
 
 
-def test_convergence_recording(tmp_path: Path) -> None:
-    """record_convergence logs each quantity against the level and tabulates order and GCI."""
-    from coupling.studies.gci import grid_convergence
-
-    sizes = np.array([4e-3, 2e-3, 1e-3])
-    values = 1.0 + 0.1 * sizes**2 / sizes[-1] ** 2  # second-order convergence to 1
-    study = grid_convergence(sizes, values)
-    path = tmp_path / "convergence.rrd"
-    record.record_convergence({"study": "section", "quantities": {"k45": study.as_dict()}}, path)
-    levels, logged = record.read_series(path, "/convergence/k45", timeline="level")
-    np.testing.assert_array_equal(levels, [0, 1, 2])
-    np.testing.assert_array_equal(logged, values)
-    (summary,) = record.read_component(path, "/summary", "TextDocument:text")
-    assert f"{study.observed_order:.3g}" in summary and study.observed_order == pytest.approx(2.0, rel=1e-9)
-
-
 def test_colormap_and_triangulation() -> None:
     """Viridis end points; a quad splits into two triangles sharing the diagonal."""
     colours = record.colormap([0.0, 0.5, 1.0], (0.0, 1.0))

@@ -1,21 +1,23 @@
 """``foilfsi convergence {section,fem3d,bem}``: mesh convergence studies with observed order and GCI.
 
-Each study is a function ``run_convergence(case, out_dir) -> dict`` in `coupling.studies`
-(``section_convergence``, ``fem3d_convergence``, ``bem_convergence``); it writes a PNG plot and a JSON
-file into ``out_dir`` and returns the record. This command then writes the study's rerun recording,
-``<study>_convergence.rrd``, with `coupling.record.record_convergence` (every quantity of the record
-holding ``values`` against the level, and the GCI table).
+Each study is a module of `coupling.studies` (``section_convergence``, ``fem3d_convergence``,
+``bem_convergence``) with ``run_convergence(case, out_dir) -> dict``, which writes a PNG plot and a JSON
+file into ``out_dir`` and returns the record, and ``recording_layout(record)``. This command then
+writes the study's rerun recording, ``<study>_convergence.rrd`` (`write_recording`: each quantity's
+difference to its extrapolated or finest value in %, and its GCI, against the mesh size, in groups of
+comparable quantities, and markdown tables).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+from pathlib import Path
 from typing import Any
 
 from coupling.commands.common import add_case_argument, print_json
 
-__all__ = ["register", "run"]
+__all__ = ["register", "run", "write_recording"]
 
 _STUDIES = {
     "section": "coupling.studies.section_convergence",
@@ -34,6 +36,21 @@ def register(subparsers: Any) -> None:
     parser.set_defaults(run=run)
 
 
+def write_recording(study_name: str, case: Any, record: dict[str, Any], out: Path) -> Any:
+    """Write ``out/<study>_convergence.rrd`` of a study record; returns the `coupling.record.RecordingFile`."""
+    from coupling.provenance import case_record, software_versions
+    from coupling.record import record_convergence
+
+    study = importlib.import_module(_STUDIES[study_name])
+    return record_convergence(
+        {"study": study_name, **record},
+        Path(out) / f"{study_name}_convergence.rrd",
+        layout=study.recording_layout(record),
+        recording_id=f"convergence-{study_name}-{case.name}",
+        properties={"case": case_record(case), "versions": software_versions()},
+    )
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the study."""
     from hydrofoil import load_case
@@ -43,16 +60,7 @@ def run(args: argparse.Namespace) -> int:
     out = ensure_writable_directory(args.out)
     study = importlib.import_module(_STUDIES[args.study])
     record = study.run_convergence(case, out)
-    from coupling.provenance import case_record, software_versions
-    from coupling.record import convergence_quantities, record_convergence
-
-    if convergence_quantities(record):
-        record_convergence(
-            {"study": args.study, **record},
-            out / f"{args.study}_convergence.rrd",
-            recording_id=f"convergence-{args.study}-{case.name}",
-            properties={"case": case_record(case), "versions": software_versions()},
-        )
+    write_recording(args.study, case, record, out)
     if args.json:
         print_json(record)
     else:

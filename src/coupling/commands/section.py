@@ -3,7 +3,8 @@
 Without ``--convergence`` it analyses the root section with the case's ``[mesh.section]`` settings and
 reports the stiffness about the shear centre with the case's bend-twist factor ``[beam] k45_scale``
 applied (interfaces.md keys, plus extras). ``--convergence`` runs the mesh study of
-`coupling.studies.section_convergence` and writes its JSON and PNG into ``--out``.
+`coupling.studies.section_convergence` and writes its JSON, PNG and rerun recording
+(``section_convergence.rrd``, as ``foilfsi convergence section`` does) into ``--out``.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ def register(subparsers: Any) -> None:
         "--out",
         default=None,
         metavar="DIR",
-        help="write section.json (or the convergence JSON and PNG) into DIR (default for --convergence: "
+        help="write section.json (or the convergence JSON, PNG and recording) into DIR (default for --convergence: "
         "section-convergence)",
     )
     parser.set_defaults(run=run)
@@ -103,10 +104,12 @@ def run(args: argparse.Namespace) -> int:
 
     case = load_case(args.case)
     if args.convergence:
+        from coupling.commands.convergence import write_recording
         from coupling.studies.section_convergence import format_convergence, run_convergence
 
         out = ensure_writable_directory(args.out or "section-convergence")
         record = run_convergence(case, out)
+        write_recording("section", case, record, out)
         print_json(record) if args.json else print(format_convergence(record))
         return 0
     report = to_jsonable(section_report(case))

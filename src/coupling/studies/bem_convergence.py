@@ -22,11 +22,12 @@ from typing import Any
 
 import numpy as np
 
+from coupling.record import ConvergenceLayout, QuantityGroup
 from coupling.studies.gci import grid_convergence
 from hydrofoil.case import Case
 from hydrofoil.files import atomic_path, write_json_atomically
 
-__all__ = ["DEFAULT_FACTORS", "PAPER_GCI", "format_convergence", "levels_of", "run_convergence"]
+__all__ = ["DEFAULT_FACTORS", "PAPER_GCI", "format_convergence", "levels_of", "recording_layout", "run_convergence"]
 
 DEFAULT_FACTORS = (0.5, math.sqrt(0.5), 1.0)
 PAPER_GCI = 0.035
@@ -159,3 +160,45 @@ def format_convergence(record: dict[str, Any]) -> str:
         )
     lines.append(f"  wrote {record['files']['json']} and {record['files']['png']}")
     return "\n".join(lines)
+
+
+def recording_layout(record: dict[str, Any]) -> ConvergenceLayout:
+    """How `coupling.record.record_convergence` shows the study: CL (pressure and wake) against
+    h = 1 / sqrt(foil side panels), the levels table, the flow condition and the mesh warnings."""
+    levels = record["levels"]
+    condition = record["condition"]
+    warned: dict[str, list[int]] = {}
+    for index, level in enumerate(levels):
+        for message in level["warnings"]:
+            warned.setdefault(message, []).append(index)
+    return ConvergenceLayout(
+        title=f"BEM mesh convergence, case {record['case']}",
+        sizes=tuple(level["size"] for level in levels),
+        size_timeline="h = 1/sqrt(foil side panels) (x 1e-5)",
+        size_scale=1e5,
+        groups=(
+            QuantityGroup(
+                "lift coefficient", {"convergence.cl": "CL (pressure)", "convergence.cl_wake": "CL (wake circulation)"}
+            ),
+        ),
+        level_rows=tuple(
+            {
+                "level": index,
+                "h": level["size"],
+                "foil panels": f"{level['chordwise_panels']} x {level['spanwise_panels']}",
+                "free-surface panels": " x ".join(str(n) for n in level["free_surface_panels"]),
+                "panels": sum(level["n_panels"].values()),
+                "time (s)": level["time_s"],
+            }
+            for index, level in enumerate(levels)
+        ),
+        notes=(
+            f"Flow: U = {condition['speed_m_s']:g} m/s, alpha = {condition['alpha_deg']:g} deg, "
+            f"h/c = {condition['depth_ratio']:.3g}, free surface {condition['free_surface']}. The seed paper "
+            f"reports GCI(CL) = {100 * record['paper_gci_cl']:.3g} % for its 100 x 24 foil mesh.",
+            *(
+                f"Warning on level{'s' if len(indices) > 1 else ''} {', '.join(map(str, indices))}: {message}"
+                for message, indices in warned.items()
+            ),
+        ),
+    )

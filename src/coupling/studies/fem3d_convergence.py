@@ -14,11 +14,12 @@ import time
 from pathlib import Path
 from typing import Any
 
+from coupling.record import ConvergenceLayout, QuantityGroup
 from coupling.studies.gci import grid_convergence
 from hydrofoil import Case, MeshLevel, parse_load
 from hydrofoil.files import atomic_path, write_json_atomically
 
-__all__ = ["COMPARISON_LOADS", "format_convergence", "run_convergence", "solve_levels"]
+__all__ = ["COMPARISON_LOADS", "format_convergence", "recording_layout", "run_convergence", "solve_levels"]
 
 COMPARISON_LOADS = ("reference", "tip-force:100@0.25", "tip-torque:5")
 QUANTITIES = (
@@ -150,3 +151,38 @@ def format_convergence(record: dict[str, Any]) -> str:
         f"  largest GCI {100 * record['gci_fine_max']:.3f} % (files: {record['files']['json']}, {record['files']['png']})"
     )
     return "\n".join(lines)
+
+
+def recording_layout(record: dict[str, Any]) -> ConvergenceLayout:
+    """How `coupling.record.record_convergence` shows the study: against the element size, the station's
+    vertical displacement and twist under each load in two plots, the levels table."""
+    loads = record["loads"]
+    groups = tuple(QuantityGroup(label, {f"{load}/{key}": load for load in loads}) for key, label, *_ in QUANTITIES)
+    levels = record["levels"]
+    return ConvergenceLayout(
+        title=f"fem3d mesh convergence, case {record['case']}",
+        sizes=tuple(level["element_size_m"] for level in levels),
+        size_timeline="element size (µm)",
+        size_scale=1e6,
+        groups=groups,
+        level_rows=tuple(
+            {
+                "level": level["level"],
+                "element size (mm)": 1e3 * level["element_size_m"],
+                "tetrahedra": level["n_tetrahedra"],
+                "DOFs": level["n_dofs"],
+                "mesh (s)": level["time_s"]["mesh"],
+                "assemble (s)": level["time_s"]["assemble"],
+                "solve (s)": level["time_s"]["solve"],
+                "total (s)": level["time_s"]["total"],
+            }
+            for level in levels
+        ),
+        notes=(
+            "Station vertical displacement in m and twist in deg (foil frame), at the case's measuring "
+            "station; loads: `reference` (gravity and buoyancy), `tip-force:100@0.25` (100 N up at the "
+            "quarter chord), `tip-torque:5` (5 N m nose-up).",
+            f"Largest GCI: {100 * record['gci_fine_max']:.3g} %; the 1D-3D comparison uses the "
+            f"{record['comparison_level']} level.",
+        ),
+    )

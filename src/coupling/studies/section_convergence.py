@@ -23,11 +23,12 @@ from typing import Any
 
 import numpy as np
 
+from coupling.record import ConvergenceLayout, QuantityGroup
 from coupling.studies.gci import grid_convergence
 from hydrofoil.case import Case
 from hydrofoil.files import atomic_path, write_json_atomically
 
-__all__ = ["CONVERGED_TOLERANCE", "DEFAULT_FACTORS", "format_convergence", "run_convergence"]
+__all__ = ["CONVERGED_TOLERANCE", "DEFAULT_FACTORS", "format_convergence", "recording_layout", "run_convergence"]
 
 DEFAULT_FACTORS = (0.25, 0.5, 1.0, 2.0)
 CONVERGED_TOLERANCE = 2e-3
@@ -102,7 +103,10 @@ def _quantities(levels: list[dict[str, Any]], chord: float) -> dict[str, dict[st
         if significant and len(values) >= 3:
             study = grid_convergence(sizes, values).as_dict()
             record.update(
-                {key: study[key] for key in ("observed_order", "extrapolated", "gci_fine", "relative_changes")}
+                {
+                    key: study[key]
+                    for key in ("observed_order", "extrapolated", "gci_fine", "gci_levels", "relative_changes")
+                }
             )
         quantities[name] = record
     return quantities
@@ -216,3 +220,49 @@ def format_convergence(record: dict[str, Any]) -> str:
     )
     lines.append(f"  files: {record['files']['json']}, {record['files']['png']}")
     return "\n".join(lines)
+
+
+def recording_layout(record: dict[str, Any]) -> ConvergenceLayout:
+    """How `coupling.record.record_convergence` shows the study: against the skin element size, the
+    stiffness diagonal, the coupling terms and the centres in three plots, the levels table."""
+    names = {f"K{i}{i}": f"K{i}{i} {label}" for i, label in enumerate(("EA", "GA2", "GA3", "GJ", "EI2", "EI3"), 1)}
+    coupling_terms = {name: name for name, i, j in _term_names() if i != j}
+    coupling_terms["K45"] = "K45 (bend-twist)"
+    centres = {
+        f"{kind}_center_{axis}_m": f"{kind} centre {axis}" for kind in ("shear", "tension") for axis in ("x", "z")
+    }
+    converged = record["converged_level"]
+    verdict = (
+        "none" if converged is None else f"level {converged} ({record['levels'][converged]['n_elements']} elements)"
+    )
+    return ConvergenceLayout(
+        title=f"Section mesh convergence, case {record['case']}",
+        sizes=tuple(level["skin_element_size_m"] for level in record["levels"]),
+        size_timeline="skin element size (µm)",
+        size_scale=1e6,
+        groups=(
+            QuantityGroup("stiffness diagonal", names),
+            QuantityGroup("coupling terms", coupling_terms),
+            QuantityGroup("centres", centres),
+        ),
+        level_rows=tuple(
+            {
+                "level": index,
+                "skin element (mm)": 1e3 * level["skin_element_size_m"],
+                "elements per ply": level["elements_per_ply"],
+                "core element (mm)": 1e3 * level["core_element_size_m"],
+                "elements": level["n_elements"],
+                "nodes": level["n_nodes"],
+                "time (s)": level["time_s"],
+            }
+            for index, level in enumerate(record["levels"])
+        ),
+        notes=(
+            "Stiffness about each level's shear centre, order [F1, F2, F3, M1, M2, M3] (N, N m, N m^2): "
+            "GA2 chordwise and GA3 vertical shear, EI2 vertical and EI3 chordwise bending, "
+            f"without the beam's bend-twist factor (k45_scale = {record['k45_scale']:g} is applied by the beam); "
+            "centres in m.",
+            f"Converged level (every significant quantity within {100 * record['converged_tolerance']:g} % of "
+            f"the finest): {verdict}.",
+        ),
+    )
