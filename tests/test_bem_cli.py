@@ -12,6 +12,7 @@ from importlib import resources
 import numpy as np
 import pytest
 
+from convergence_recordings import check_convergence_recording
 from coupling.cli import main
 
 
@@ -80,3 +81,13 @@ def test_convergence_bem_writes_json_and_png(coarse_case_file, tmp_path, capsys)
         assert set(record["convergence"][name]) >= {"observed_order", "gci_fine", "extrapolated"}
     assert (out / "bem-convergence.json").exists() and (out / "bem-convergence.png").stat().st_size > 1000
     assert json.loads((out / "bem-convergence.json").read_text())["levels"] == record["levels"]
+    summary = check_convergence_recording(
+        out / "bem_convergence.rrd",
+        {f"convergence.{name}": study for name, study in record["convergence"].items()},
+        {
+            "convergence.cl": "/convergence/difference/lift_coefficient/convergence_cl",
+            "convergence.cl_wake": "/convergence/difference/lift_coefficient/convergence_cl_wake",
+        },
+        "h = 1/sqrt(foil side panels) (x 1e-5)",
+    )
+    assert "| 24 x 6 |" in summary  # the finest level's foil panels in the levels table

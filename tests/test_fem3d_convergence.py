@@ -12,6 +12,7 @@ import subprocess
 import sys
 from importlib import resources
 
+from convergence_recordings import check_convergence_recording
 from coupling.studies.gci import grid_convergence
 
 
@@ -51,3 +52,13 @@ def test_convergence_command_writes_json_and_png(tmp_path):
         assert study["values"] == values
         assert study["gci_fine"] == grid_convergence(sizes, values).gci_fine
     assert record["gci_fine_max"] == max(q["gci_fine"] for q in record["quantities"].values())
+    check_convergence_recording(
+        out / "fem3d_convergence.rrd",
+        record["quantities"],
+        {
+            "tip-force:100@0.25/vertical_displacement_m": "/convergence/difference/station_vertical_displacement/"
+            "tip_force_100_0_25_vertical_displacement_m",
+            "tip-torque:5/twist_deg": "/convergence/difference/station_twist/tip_torque_5_twist_deg",
+        },
+        "element size (µm)",
+    )

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from convergence_recordings import check_convergence_recording
 from coupling.cli import main
 
 SECTION_KEYS = {
@@ -91,6 +92,19 @@ def test_convergence_study_writes_json_and_png(command: list[str], capsys, tmp_p
     on_disk = json.loads((tmp_path / "section-convergence.json").read_text(encoding="utf-8"))
     assert on_disk["quantities"]["K44"]["values"] == quantities["K44"]["values"]
     assert not list(tmp_path.glob(".*part*"))  # atomic writes left no temporary file
+    summary = check_convergence_recording(
+        tmp_path / "section_convergence.rrd",
+        quantities,
+        {
+            "K11": "/convergence/difference/stiffness_diagonal/K11",
+            "K44": "/convergence/difference/stiffness_diagonal/K44",
+            "K45": "/convergence/difference/coupling_terms/K45",
+            "shear_center_x_m": "/convergence/difference/centres/shear_center_x_m",
+        },
+        "skin element size (µm)",
+    )
+    left_out = [name for name, quantity in quantities.items() if not quantity["significant"]]
+    assert left_out and all(name in summary.split("Not plotted")[1] for name in left_out)
 
 
 def test_section_bad_case_exits_2(capsys, tmp_path) -> None:
