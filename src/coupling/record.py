@@ -886,7 +886,7 @@ def convergence_blueprint(
     size_timeline
         The abscissa of the plots (selected in the time panel).
     largest_size
-        The largest value on the size timeline: every plot shows 0 ... 1.05 x that (the viewer's
+        The largest value on the size timeline: every plot shows 0 ... 1.1 x that (the viewer's
         default range follows the time cursor and hides most levels).
     """
     import rerun as rr
@@ -896,7 +896,7 @@ def convergence_blueprint(
     axis_x = rrb.TimeAxis(
         view_range=rr.TimeRange(
             start=rrb.TimeRangeBoundary.absolute(seq=0),
-            end=rrb.TimeRangeBoundary.absolute(seq=math.ceil(1.05 * largest_size)),
+            end=rrb.TimeRangeBoundary.absolute(seq=math.ceil(1.1 * largest_size)),
         )
     )
     legend = rrb.PlotLegend("LeftTop")
