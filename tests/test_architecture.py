@@ -1,4 +1,4 @@
-"""Architecture rules of DEVELOPERS.md: the dependency direction and no heavy work at import.
+"""Architecture rules of CONTRIBUTING.md and docs/architecture.md: the dependency direction and no heavy work at import.
 
 hydrofoil <- beam1d, fem3d, bem <- coupling <- benchmarks. Solver packages never import each other or
 coupling; hydrofoil imports only numpy and scipy (and the standard library).

@@ -35,7 +35,7 @@ def section(case):
 
 def test_reference_load_bends_the_foil_up_and_twists_it_nose_up(case, section) -> None:
     """`reference` (weight + buoyancy): the foil is lighter than the water it displaces, so it bends
-    up; its -30 deg lay-up (S45 > 0, DEVELOPERS.md) twists it nose-up although buoyancy, acting
+    up; its -30 deg lay-up (S45 > 0, docs/conventions.md) twists it nose-up although buoyancy, acting
     behind the shear centre, alone would twist it nose-down: with K45 = 0 the twist is smaller.
     The lumped net force equals the case's thin-wall bookkeeping (hydrofoil.net_upward_force) to 1 %
     (the thin-wall skin area errs by about t/R; the section mesh gives the FE mass).

@@ -46,7 +46,7 @@ def test_rigid_fit_recovers_a_finite_rigid_motion() -> None:
 
 
 def test_nose_up_rotation_is_positive_twist() -> None:
-    """DEVELOPERS.md: nose-up is a positive rotation about +y (the leading edge, x < c/2, goes up)."""
+    """docs/conventions.md: nose-up is a positive rotation about +y (the leading edge, x < c/2, goes up)."""
     points = np.array([[0.0, 0.0, 0.0], [0.25, 0.0, 0.0], [0.1, 0.0, 0.02], [0.1, 0.0, -0.02]])
     angle = np.radians(2.0)
     rotation = Rotation.from_rotvec([0.0, angle, 0.0])

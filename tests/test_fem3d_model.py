@@ -2,7 +2,7 @@
 
 References
 ----------
-- Seed paper §2.1 and §4.3 (and DEVELOPERS.md): the -30 deg planform lay-up twists the foil nose-up when
+- Seed paper §2.1 and §4.3 (and docs/conventions.md): the -30 deg planform lay-up twists the foil nose-up when
   it bends up; with the same fibres on both skins (planform rule, CAS) a +30 deg lay-up twists it the
   other way (bend-twist, not extension-twist, coupling).
 - Conditioning (issue 6): a foam 1000x stiffer or softer than Airex must still solve to round-off

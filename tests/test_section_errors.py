@@ -1,4 +1,4 @@
-"""Bad sections give an `InputError` that names the field and says what to change (DEVELOPERS.md)."""
+"""Bad sections give an `InputError` that names the field and says what to change (CONTRIBUTING.md, "Standards")."""
 
 from __future__ import annotations
 

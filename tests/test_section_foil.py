@@ -7,7 +7,7 @@ Composites Engineering 2 (1992) 411-432): Bredt's GJ = 4 A_e^2 / int ds / C_hat 
 K45 = 2 A_e int (B_hat / C_hat) z ds / int ds / C_hat of a circumferentially asymmetric (planform) lay-up.
 The same lay-up in the contour convention (same local angle on both skins) is circumferentially uniform
 and couples extension with twist instead (K14), cf. the CUS/CAS discussion of the section notes.
-Frame and sign (DEVELOPERS.md, `beam1d.section.properties`): kappa1 > 0 is a nose-up twist rate and
+Frame and sign (docs/conventions.md, `beam1d.section.properties`): kappa1 > 0 is a nose-up twist rate and
 M2 > 0 bends the tip up, so upward bending twists the foil nose-up when S45 > 0; the seed paper reports
 nose-up twist for its -30 deg lay-up (wash-in), which is the sign chosen in `hydrofoil.laminates`.
 """
@@ -82,7 +82,7 @@ def test_planform_to_contour_turns_bend_twist_into_extension_twist(case, default
 
 
 def test_default_lay_up_bends_up_and_twists_nose_up(case, default_properties) -> None:
-    """S45 > 0: an upward bending moment M2 > 0 gives a nose-up twist rate kappa1 > 0 (DEVELOPERS.md).
+    """S45 > 0: an upward bending moment M2 > 0 gives a nose-up twist rate kappa1 > 0 (docs/conventions.md).
 
     Also checked through a cantilever: a tip force F up through the shear centre gives a positive
     twist-to-deflection ratio phi / w = 1.5 (S45 / S55) / L, and mirroring the UD ply to +30 deg

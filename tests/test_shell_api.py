@@ -1,6 +1,6 @@
 """ShellMesh validation, element frames, the planform ply-angle rule, loads, ply stresses and the gmsh reader.
 
-These check the API contract of fem3d.shells (DEVELOPERS.md conventions) against quantities computed by
+These check the API contract of fem3d.shells (docs/conventions.md conventions) against quantities computed by
 hand: frame definitions, resultants of consistent loads (total force = integral of the traction; exact
 for linear fields), CLT ply stresses (Jones, *Mechanics of Composite Materials*, 1999, Eq. 2.84 and the
 stress rotation Eq. 2.76), and physical groups of a gmsh mesh. Tolerances are round-off (1e-12).

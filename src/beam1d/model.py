@@ -2,7 +2,7 @@
 
 Frames
 ------
-The structural model works in the foil frame of DEVELOPERS.md (x along the chord from the leading
+The structural model works in the foil frame of docs/conventions.md (x along the chord from the leading
 edge, y spanwise from the clamp, z up). Each element carries a **section frame**, the right-handed
 orthonormal triad whose columns are the section's chord axis x, its beam axis y (the element's unit
 tangent) and its normal z, written in global components. For the straight, untwisted foil every

@@ -1,6 +1,6 @@
 """Panel meshes: quadrilateral panels, the foil surface, its wake and the free-surface grid.
 
-Everything here is geometry in the flow frame of DEVELOPERS.md (x downstream, y spanwise from the root,
+Everything here is geometry in the flow frame of docs/conventions.md (x downstream, y spanwise from the root,
 z up, free surface z = 0). A `PanelMesh` is frozen: `PanelMesh.deformed` returns a new mesh of the same
 topology (the coupling's deformed foil). Panels are quadrilaterals; a triangle is a quad with one
 repeated vertex (the tip caps and the poles of closed bodies use them).

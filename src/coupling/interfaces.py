@@ -3,7 +3,7 @@
 The loop (`coupling.loop.couple`) is one pure function over two protocols, so that the 1D beam and
 the 3D foil (and the panel method or a strip-theory load) plug in through small adapters, the way
 capytaine plugs Green functions in. Everything that crosses this boundary is in the **foil frame**
-(DEVELOPERS.md: the structural models' frame, leading edge at x = 0, chord line on z = 0); the fluid
+(docs/conventions.md: the structural models' frame, leading edge at x = 0, chord line on z = 0); the fluid
 adapter maps to and from its own flow frame.
 
 Data flow of one iteration (seed paper §3.4)::

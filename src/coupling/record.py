@@ -7,7 +7,7 @@ only on request and only when a display is available (`open_viewer`); on a remot
 
 Layout conventions (all entity paths absolute, SI units unless the name says otherwise):
 
-- the world is the foil frame of DEVELOPERS.md, z up (``ViewCoordinates.RIGHT_HAND_Z_UP``);
+- the world is the foil frame of docs/conventions.md, z up (``ViewCoordinates.RIGHT_HAND_Z_UP``);
 - mesh topology (``Mesh3D:triangle_indices``) is logged once, static; positions and colours are logged
   at each time of the ``iteration`` timeline (`log_surface_topology` + `log_surface`);
 - scalar histories are logged column-wise on the ``iteration`` timeline (`log_history`);

@@ -11,7 +11,7 @@ of nodes. gmsh splits every prism into three tetrahedra conformingly. Physical g
 A tapered or twisted foil is meshed as the prismatic root-chord foil and then each node layer is
 scaled about the mid-chord and twisted by `hydrofoil.Foil.section_to_global`.
 
-Foil frame (DEVELOPERS.md): leading edge at x = 0, chord line on z = 0, span along +y from the clamp.
+Foil frame (docs/conventions.md): leading edge at x = 0, chord line on z = 0, span along +y from the clamp.
 """
 
 from __future__ import annotations

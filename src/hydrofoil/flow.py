@@ -1,6 +1,6 @@
 """Water, flow conditions and the placement of the foil in the flow.
 
-Two frames share the axes of DEVELOPERS.md (x downstream, y spanwise from the clamp, z up):
+Two frames share the axes of docs/conventions.md (x downstream, y spanwise from the clamp, z up):
 
 * the **foil frame**, in which the foil is built and the structural models work: leading edge at
   x = 0, chord line on z = 0, no angle of attack;

@@ -6,7 +6,7 @@ normal from the mid-plane; plies are listed **from the outer surface inward**, s
 z in [t/2 - t_0, t/2]. A ply angle rotates the fibre from axis 1 toward axis 2 (counter-clockwise seen
 from outside).
 
-Hydrofoil skins give their ply angles in **planform** (DEVELOPERS.md): the angle is a rotation about
+Hydrofoil skins give their ply angles in **planform** (docs/conventions.md): the angle is a rotation about
 the global +z axis from the span axis +y, so the fibre direction is ``(-sin a, cos a, 0)`` and a fibre
 has the same direction on the upper and lower skins (bend-twist coupling). With this sign a negative
 angle points the fibres from root to tip toward the trailing edge: under upward bending the
@@ -55,7 +55,7 @@ class AngleReference(enum.Enum):
     """How the ply angles of a skin are referenced.
 
     PLANFORM
-        Rotation about global +z from the span axis (DEVELOPERS.md; bend-twist coupling with a
+        Rotation about global +z from the span axis (docs/conventions.md; bend-twist coupling with a
         same-direction lay-up on both skins).
     CONTOUR
         Rotation in each wall's local frame (axis 1 = beam axis, axis 3 = outward normal), the

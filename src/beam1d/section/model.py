@@ -4,7 +4,7 @@ A `Section` is a pure description; `beam1d.section.meshing.mesh_section` turns i
 mesh and `beam1d.section.analyze` into `SectionProperties`. The skin reuses `hydrofoil.case.Skin`:
 regions select parts of the contour by x/c range (and upper/lower surface) or by arc-length fraction,
 each with its laminate (plies listed from the outer surface inward), and ``skin.angle_reference``
-says whether ply angles are planform angles (DEVELOPERS.md, the default for a hydrofoil) or angles in
+says whether ply angles are planform angles (docs/conventions.md, the default for a hydrofoil) or angles in
 each wall's local frame (the BECAS/VABS convention).
 """
 

@@ -1,6 +1,6 @@
 """Results of a cross-section analysis: the 6x6 Timoshenko compliance and the section's centres.
 
-Frames and order (DEVELOPERS.md). The section plane is (x, z) of the global frame (x along the chord
+Frames and order (docs/conventions.md). The section plane is (x, z) of the global frame (x along the chord
 from the leading edge, z up) and the beam axis is +y. Generalised strains and stress resultants are
 **global Cartesian components**, listed in the section order [1, 2, 3] = [y, x, z]:
 

@@ -2,8 +2,8 @@
 
 The BEM works in the flow frame (free surface z = 0, foil pitched by alpha and lowered to depth h); the
 structural models work in the foil frame. `PanelMethodFluid` maps the vertices to the flow frame before
-each solve and the panel centres, area vectors and forces back (DEVELOPERS.md, "Foil frame and flow
-frame"). One `bem.FlowSolver` serves every iteration: the first solve factorises, later ones re-use the
+each solve and the panel centres, area vectors and forces back (docs/conventions.md, "Frames and
+signs"). One `bem.FlowSolver` serves every iteration: the first solve factorises, later ones re-use the
 factorisation as a preconditioner for the deformed shapes.
 """
 

@@ -3,7 +3,7 @@
 Everything here is model-independent and pure: the outcomes come from `coupling.studies.compare_models`
 (which calls the solvers), and `coupling.studies.compare` orchestrates, writes and records.
 
-Signs and frames follow DEVELOPERS.md: foil frame, vertical displacement positive up (+z), twist
+Signs and frames follow docs/conventions.md: foil frame, vertical displacement positive up (+z), twist
 positive nose-up (a positive rotation about +y). Relative differences are taken with the 3D model as
 the reference: (1D - 3D) / |3D|.
 """

@@ -244,7 +244,7 @@ def unidirectional_plies(case: Case) -> dict[str, tuple[int, ...]]:
 def with_layup_angle(case: Case, angle_deg: float) -> Case:
     """A copy of the case whose skin UD plies (`unidirectional_plies`) have the given angle (deg).
 
-    The angle follows the case's angle reference (planform for the seed paper's foil, DEVELOPERS.md).
+    The angle follows the case's angle reference (planform for the seed paper's foil, docs/conventions.md).
     Only the skin laminates change; the case keeps its name, the description says what changed.
     """
     selected = unidirectional_plies(case)

@@ -2,7 +2,7 @@
 
 The CLT itself is `hydrofoil.laminates`; this module only maps the ply angles onto the cells.
 
-- ``AngleReference.PLANFORM`` (DEVELOPERS.md): a ply angle is a rotation about global +z from the span
+- ``AngleReference.PLANFORM`` (docs/conventions.md): a ply angle is a rotation about global +z from the span
   axis +y; the fibre direction ``(-sin a, cos a, 0)`` is projected on each cell and its angle is measured
   from the cell's e1 toward e2 (`hydrofoil.laminates.local_ply_angles` with axis 1 = e1, normal = e3).
   A fibre then has the same direction on the upper and lower skins of a foil.
