@@ -1,8 +1,8 @@
 """Benchmark of the 1D beam: accuracy against closed forms and the speed of a 50-element nonlinear solve.
 
-Run ``python -m benchmarks.beam [--quick]``; the last line is the JSON contract of interfaces.md.
+Run ``python -m benchmarks.beam [--quick]``; the last line is the benchmark JSON contract of CONTRIBUTING.md.
 
-Speed target (issue 4): the 50-element geometrically nonlinear solve of the default case under the
+Speed target: the 50-element geometrically nonlinear solve of the default case under the
 ``reference`` load in under 0.5 s, the section analysis excluded (it is timed and reported apart).
 Accuracy cases: the Timoshenko cantilever, the coupled-section cantilever in closed form, the
 full-circle roll-up and the elastica.

@@ -9,10 +9,10 @@
 2. CL against h/c at alpha = 4 deg for 0.8 and 1.2 m/s: Neumann-Kelvin with the rigid-lid (Fr -> 0)
    and phi = 0 (Fr -> infinity) image limits at each depth; a PNG figure and the numbers, with a flag
    per point telling whether it lies between its two limits.
-3. Cross-checks against the notes' independent Morino implementation (notes/bem.md §3b-c, [calc]):
+3. Cross-checks against an independent Morino implementation (a separate prototype panel code):
    CL in infinite fluid and both image limits at h/c = 0.5, 1 and 2.76 (100 x 24 panels).
 
-The last line of stdout is the JSON contract of interfaces.md.
+The last line of stdout is the benchmark JSON contract of CONTRIBUTING.md.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ from hydrofoil.files import atomic_path, ensure_writable_directory, write_json_a
 
 DEPTH_RATIOS = (0.5, 0.75, 1.0, 1.5, 2.76)
 SPEEDS = (0.8, 1.2)
-# notes/bem.md §3c (100 x 24 Morino panels, alpha = 4 deg): h/c -> (rigid lid, phi = 0); CL_inf = 0.315.
+# The independent Morino code (100 x 24 panels, alpha = 4 deg): h/c -> (rigid lid, phi = 0); CL_inf = 0.315.
 NOTES_LIMITS = {0.5: (0.472, 0.223), 1.0: (0.366, 0.275), 2.76: (0.325, 0.306)}
 NOTES_CL_INFINITE = 0.315
 

@@ -60,7 +60,7 @@ class BenchmarkReport:
         self.cases.append({"name": name, "value": value, "reference": reference, "unit": unit, "rel_error": rel})
 
     def as_dict(self) -> dict[str, Any]:
-        """The record of interfaces.md plus ``extra`` keys."""
+        """The record of CONTRIBUTING.md ("Benchmarks") plus ``extra`` keys."""
         record = {
             "benchmark": self.name,
             "cases": self.cases,

@@ -18,7 +18,7 @@
 6. **Membrane cross-check**: the membrane-only skin (CST on the foam faces) against the shell skin.
 
 Timings are wall times on a shared 2-core machine (inflated by other jobs); compare ratios measured in
-one run. The last line of stdout is the JSON contract of interfaces.md.
+one run. The last line of stdout is the benchmark JSON contract of CONTRIBUTING.md.
 """
 
 from __future__ import annotations

@@ -11,7 +11,7 @@ has two parts:
 
 Builders: `nodal_loads`, `projected_point_forces` (seed paper Eq. 7-11, fixed nodal values),
 `linked_point_forces`, `weight_and_buoyancy` (half-element lumping of the paper §3.3) and
-`named_loads` (the named load cases of interfaces.md).
+`named_loads` (the named load cases of docs/conventions.md).
 """
 
 from __future__ import annotations
@@ -287,7 +287,7 @@ def weight_and_buoyancy(
 
 
 def named_loads(model: BeamModel, case: Case, load: LoadCase, gravity: ArrayLike | None = None) -> BeamLoads:
-    """The named load cases of interfaces.md on a beam built for ``case``.
+    """The named load cases of docs/conventions.md on a beam built for ``case``.
 
     ``reference``: weight and buoyancy (gravity along -z of the foil frame unless given; the depth of
     a fully submerged foil does not change its buoyancy, so the case's validation depth plays no part);

@@ -185,7 +185,7 @@ class FlowResult:
         return np.asarray(values, dtype=float).reshape(ny, nx)
 
     def as_dict(self) -> dict[str, Any]:
-        """The ``foilfsi flow --json`` record (interfaces.md keys plus extras)."""
+        """The ``foilfsi flow --json`` record (the keys of docs/cli.md plus extras)."""
         problem = self.problem
         wake_panels = 0 if self.wake is None else self.wake.n_panels
         settings = problem.settings

@@ -1,6 +1,6 @@
 """The Morino panel solver: assembly, factorisation, Kutta condition and re-solves after deformation.
 
-Formulation (notes §3a, §6; Morino and Kuo 1974; Katz and Plotkin 2001 §13). The perturbation potential
+Formulation (Morino and Kuo 1974; Katz and Plotkin 2001 §13; docs/formulations.md). The perturbation potential
 is represented by source (sigma = dphi/dn = -U0 . n) and doublet (mu = phi) panels on the body, doublet
 panels on the wake and, with the Neumann-Kelvin model, Rankine source panels on z = 0. Unknowns are mu
 on the body and the free-surface source densities. Equations:
@@ -25,7 +25,7 @@ Re-solves. `FlowSolver` holds the assembled matrix, its LU factorisation, the co
 block and the Kutta sensitivities. `FlowSolver.solve` with new body vertices rebuilds only the rows and
 columns that involve the body (written in place into the matrix by the compiled kernels; the wake
 columns are kept aside as a rank-m update), then solves by flexible GMRES preconditioned with the
-*stale* LU (a small shape change leaves it an excellent preconditioner, notes §4). The pressure Kutta
+*stale* LU (a small shape change leaves it an excellent preconditioner, see benchmarks.bem). The pressure Kutta
 condition, linearised at the previous solution, is solved in the same Krylov iteration (its Schur
 complement J_x X uses the stale sensitivities X), and what remains of it, second order in the shape
 change, by quasi-Newton steps. The products apply the constant free-surface block by FFT. When GMRES

@@ -1,6 +1,6 @@
 """The ``foilfsi`` command line (argparse; one module per command in `coupling.commands`).
 
-Exit codes (interfaces.md): 0 success, 2 bad input (one line on stderr naming what to fix),
+Exit codes (docs/cli.md): 0 success, 2 bad input (one line on stderr naming what to fix),
 3 non-convergence, 1 any other failure, 130 interrupted.
 """
 

@@ -298,7 +298,7 @@ class FsiResult:
         return self.tip_displacement - self.reference_tip_displacement
 
     def as_dict(self) -> dict[str, Any]:
-        """The ``fsi`` JSON record of interfaces.md, plus extras."""
+        """The ``fsi`` JSON record of docs/cli.md, plus extras."""
 
         def station(response: StationResponse) -> dict[str, float]:
             return {

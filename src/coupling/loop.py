@@ -22,8 +22,8 @@ inverse Jacobian from all previous iterations: with V = [r_I - r_(I-1), ...] and
 **Static divergence.** Near divergence the fixed-point map x -> G(x) has a real eigenvalue lambda of its
 Jacobian close to 1 (for a linear model, lambda = q mu where K_a u = mu K_s u), and past divergence
 lambda > 1: the equilibrium is unstable (K_s - q K_a is indefinite). Plain iterations then run away,
-but Aitken (or any quasi-Newton) still converges, to the unstable equilibrium (notes/coupling.md §4.2,
-lesson 3). The loop therefore estimates the eigenvalues of the Jacobian from the secant pairs it has
+but Aitken (or any quasi-Newton) still converges, to the unstable equilibrium (tests/test_coupling_loop.py
+shows it). The loop therefore estimates the eigenvalues of the Jacobian from the secant pairs it has
 anyway (Delta x_i, Delta r_i), as a quasi-Newton method would (least-squares Jacobian on the span of
 the steps, filtered like IQN-ILS's QR2 filter, Haelterman et al. 2016), and raises
 `StaticDivergenceError` when the largest real eigenvalue exceeds 1, whether the iterates diverge or
@@ -121,7 +121,7 @@ class IterationRecord:
     diagnostics: Mapping[str, float] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
-        """Plain JSON-ready dict (interfaces.md keys first)."""
+        """Plain JSON-ready dict (the keys of docs/cli.md first)."""
         record: dict[str, Any] = {
             "iteration": self.iteration,
             "tip_displacement_m": self.tip_displacement_m,

@@ -91,7 +91,7 @@ MODEL_COLORS: Mapping[str, tuple[int, int, int]] = {
 
 FloatArray = NDArray[np.float64]
 
-# viridis, sampled at 9 stops (matplotlib's data); rerun has no colormap for meshes (notes §2).
+# viridis, sampled at 9 stops (matplotlib's data); rerun has no colormap for meshes.
 _VIRIDIS = np.array(
     [
         [68, 1, 84],
@@ -162,7 +162,7 @@ def open_recording(
 
     target = Path(path)
     stream = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
-    if not stream.is_enabled():  # RERUN=off disables every stream (notes §1b): log nowhere, write nothing
+    if not stream.is_enabled():  # RERUN=off disables every stream: log nowhere, write nothing
         try:
             yield stream
         finally:
@@ -192,7 +192,7 @@ def open_viewer(path: str | Path) -> str:
     """Open a finished recording in the rerun viewer, detached, when that can work.
 
     Returns a one-line message saying what happened (a viewer without a display would block and
-    lose data, notes §1c, so it is not started then).
+    lose the data sent to it, so it is not started then).
     """
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         return f"no display: open the recording with 'rerun --serve-web {path}' and a browser"
@@ -569,7 +569,7 @@ def record_fsi(
     Parameters
     ----------
     result
-        The ``fsi`` record of interfaces.md (a mapping with ``model``, ``converged``, ``iterations``,
+        The ``fsi`` record of docs/cli.md (a mapping with ``model``, ``converged``, ``iterations``,
         ``history`` = [{``iteration``, ``tip_displacement_m``, ``force_n``, ``eps_s``, ``eps_f``}, ...],
         ``relative``, ``cl``, ``time_s``), or an object with an ``as_record()`` method returning it.
     path

@@ -5,7 +5,7 @@ foil frame), at the load line a distance e ahead of the reference axis (e > 0: a
 leading edge), where theta is the strip's current nose-up twist. With a cantilever of torsional
 stiffness GJ this gives the divergence dynamic pressure q_D = pi^2 GJ / (4 e c a L^2) (Bisplinghoff,
 Ashley & Halfman 1955, §8-2; Hodges & Pierce 2011, §5.2) and, with bend-twist coupling, the closed
-forms of notes/coupling.md §5.
+forms derived in tests/test_coupling_divergence.py.
 
 The model sees the structure only through two probe points per strip, a distance ``probe`` ahead of
 and behind the axis on the chord line: the strip's twist is the slope of the line through them after

@@ -1,4 +1,4 @@
-"""``foilfsi structure --model 1d``: the equivalent beam of a case under a named load (interfaces.md).
+"""``foilfsi structure --model 1d``: the equivalent beam of a case under a named load (docs/cli.md).
 
 Signs and points: displacements are those of the **mid-chord point on the chord line** of the section
 (rigid section motion), positive up; twist is the rotation of the chord line in the vertical plane,
@@ -22,7 +22,7 @@ BEND_TWIST_FORCES_N = (10.0, 20.0)
 def solve_structure(
     case: Case, load: LoadCase, *, mesh_level: MeshLevel | None = None, vtu: str | None = None
 ) -> dict[str, Any]:
-    """Solve the beam of ``case`` under ``load`` and return the record of interfaces.md.
+    """Solve the beam of ``case`` under ``load`` and return the record of docs/cli.md.
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
 """``foilfsi structure --model 3d``: the 3D reference model (fem3d) under a named load case.
 
-Returns the record of interfaces.md. The station's vertical displacement and twist come from the
+Returns the record of docs/cli.md. The station's vertical displacement and twist come from the
 least-squares rigid fit of the skin points of the station section (the laser sheet of the seed paper,
 §2.2); the vertical displacement is that of the section's mid-chord point on the chord line.
 """
@@ -17,7 +17,7 @@ __all__ = ["solve_structure", "structure_record"]
 
 
 def structure_record(model: Any, response: Any, load: LoadCase, times: dict[str, float]) -> dict[str, Any]:
-    """The interfaces.md record of a solved fem3d model."""
+    """The docs/cli.md record of a solved fem3d model."""
     station = model.station_motion(response)
     tip = model.tip_motion(response)
     return {

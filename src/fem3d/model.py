@@ -209,7 +209,7 @@ class FoilModel:
         return foil.section_to_global(foil.span, section)[0]
 
     def load_vector(self, load: LoadCase) -> FloatArray:
-        """Full load vector of a named load case (interfaces.md)."""
+        """Full load vector of a named load case (docs/conventions.md)."""
         if load.kind is LoadKind.REFERENCE:
             condition = reference_condition(self.case)
             return self.gravity_load(condition) + self.buoyancy_load(condition)

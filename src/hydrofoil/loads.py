@@ -1,4 +1,4 @@
-"""Named structural load cases shared by the 1D and 3D models (interfaces.md).
+"""Named structural load cases shared by the 1D and 3D models (docs/conventions.md).
 
 ``reference``
     Gravity and buoyancy at the case's validation depth, no flow: the no-flow shape.

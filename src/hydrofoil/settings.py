@@ -1,6 +1,6 @@
 """Mesh and solver settings read from the case file, one frozen dataclass per solver.
 
-Each block below belongs to one solver package and is extended by the issue that builds that solver:
+Each block below belongs to one solver package and grows with that solver:
 add the field to the dataclass (with its default) and read it in the matching ``read_*`` function.
 Strategies are enums, never free strings.
 """

@@ -3,7 +3,7 @@
 Beam theory clamps the rigid motion of the root section and leaves its warping free. A real clamp
 (and the 3D reference model) holds every point of the root section, which stiffens the root region
 over a decay length of the order of the section size: for the default foil the classical beam is
-about 6 % too flexible at the laser station under a distributed load (issue 6, measured in 3D). The
+about 6 % too flexible at the laser station under a distributed load (measured against the 3D model). The
 far field of the clamped solution is the beam solution plus a rigid motion of the whole beam, linear
 in the root stress resultants; this module computes that map, the *end compliance*
 

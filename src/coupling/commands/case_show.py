@@ -21,7 +21,7 @@ def register(subparsers: Any) -> None:
 
 
 def case_report(case: Any) -> dict[str, Any]:
-    """The ``case show`` record (keys of interfaces.md plus extras)."""
+    """The ``case show`` record (keys of docs/cli.md plus extras)."""
     from hydrofoil import laminate_stiffness, net_upward_force, section_summary
 
     summary = section_summary(case)

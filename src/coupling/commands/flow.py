@@ -1,7 +1,7 @@
 """``foilfsi flow``: the steady panel-method flow around the rigid foil (no structure).
 
 Defaults: the case's validation speed and depth ratio, alpha = 4 deg, the case's free-surface model
-(Neumann-Kelvin for the embedded case). ``--json`` prints the record of interfaces.md (cl, cl_wake,
+(Neumann-Kelvin for the embedded case). ``--json`` prints the record of docs/cli.md (cl, cl_wake,
 cd_induced, force_n, moment_nm, n_panels, time_s, plus extras); ``--vtu`` writes foil, wake and free
 surface for ParaView.
 """

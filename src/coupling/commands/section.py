@@ -2,7 +2,7 @@
 
 Without ``--convergence`` it analyses the root section with the case's ``[mesh.section]`` settings and
 reports the stiffness about the shear centre with the case's bend-twist factor ``[beam] k45_scale``
-applied (interfaces.md keys, plus extras). ``--convergence`` runs the mesh study of
+applied (the keys of docs/cli.md, plus extras). ``--convergence`` runs the mesh study of
 `coupling.studies.section_convergence` and writes its JSON and PNG into ``--out``.
 """
 
@@ -38,7 +38,7 @@ def register(subparsers: Any) -> None:
 
 
 def section_report(case: Any) -> dict[str, Any]:
-    """The ``section`` record of interfaces.md (stiffness and compliance about the shear centre)."""
+    """The ``section`` record of docs/cli.md (stiffness and compliance about the shear centre)."""
     from beam1d.section import analyze, bend_twist_corrected, section_from_case
 
     section = section_from_case(case)

@@ -1,7 +1,7 @@
 """``foilfsi structure``: one structural model (1D beam or 3D FE) under a named load case.
 
 The solvers live in `coupling.structure1d` (beam1d) and `coupling.structure3d` (fem3d); each provides
-``solve_structure(case, load, *, mesh_level, vtu) -> dict`` returning the record of interfaces.md:
+``solve_structure(case, load, *, mesh_level, vtu) -> dict`` returning the record of docs/cli.md:
 ``{"model", "load", "station": {"y_m", "vertical_displacement_m", "twist_deg"},
 "tip": {"displacement_m": [ux, uy, uz], "twist_deg"}, "n_dofs", "time_s": {"mesh", "assemble", "solve",
 "total"}}`` (extra keys welcome).

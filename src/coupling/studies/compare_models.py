@@ -175,7 +175,7 @@ class ModelRunner:
         return self.sections[case.name]
 
     def section_record(self, case: Case) -> dict[str, Any]:
-        """The section contract of interfaces.md for the root section, plus every analysed station."""
+        """The section record of docs/cli.md for the root section, plus every analysed station."""
         properties = self.section_properties(case)
         if case.foil.is_prismatic:
             stations = [(0.0, properties[0])]

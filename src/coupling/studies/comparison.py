@@ -134,14 +134,14 @@ class ModelFields:
 
 @dataclass(frozen=True)
 class ModelOutcome:
-    """One model run: the JSON-ready record (interfaces.md keys) and its fields.
+    """One model run: the JSON-ready record (docs/cli.md keys) and its fields.
 
     Attributes
     ----------
     model
         ``"1d"`` or ``"3d"``.
     record
-        The ``structure`` or ``fsi`` record of interfaces.md (plus extras).
+        The ``structure`` or ``fsi`` record of docs/cli.md (plus extras).
     fields
         Geometry for the recording.
     spanwise

@@ -8,7 +8,7 @@ observed order, Richardson extrapolation and grid convergence index of Roache (1
 skin element size as the representative size (`coupling.studies.gci`). Coupling terms below 1e-6 of
 sqrt(K_ii K_jj) and centre coordinates below 1e-6 of the chord are symmetry zeros: their values are kept,
 their GCI is not computed. The converged level is the coarsest whose significant terms are all within
-0.2 % of the finest level (issue 3).
+0.2 % of the finest level.
 
 ``run_convergence`` writes ``section-convergence.json`` and ``section-convergence.png`` atomically.
 """
@@ -159,7 +159,7 @@ def run_convergence(case: Case, out_dir: str | Path, factors: tuple[float, ...] 
     out_dir
         Existing, writable directory.
     factors
-        Refinement factors, coarsest first (at least three; the issue asks for four or more).
+        Refinement factors, coarsest first (at least three; `DEFAULT_FACTORS` has four).
     """
     if len(factors) < 3 or any(b <= a for a, b in itertools.pairwise(factors)):
         raise ValueError("factors must increase and hold at least three levels")

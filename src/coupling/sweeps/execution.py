@@ -398,7 +398,7 @@ def _import_probe(module: str) -> int:
 
 
 def _check_environment(client: Any, function: CaseFunction, address: str) -> None:
-    """The scheduler and the workers must import foilfsi and the case function's module (notes §6a)."""
+    """Scheduler and workers must import foilfsi and the case function's module (both deserialise tasks)."""
     module = function.__module__
     hint = (
         "install foilfsi in the environment of the scheduler and of every worker, or start them with "

@@ -13,7 +13,7 @@ file                     content (Faye et al. 2024)
 
 When the sweep has no alpha = 4 deg, the angle closest to it is used (and named in the title). A
 figure needs at least two values along its axis; failed cases leave gaps. Quantities come from the
-result keys of the fsi contract (interfaces.md): ``cl``, ``relative.station.twist_deg`` and
+result keys of the fsi record (docs/cli.md): ``cl``, ``relative.station.twist_deg`` and
 ``relative.station.vertical_displacement_m`` (displacements relative to the no-flow state, as the
 paper measures them); a quantity no record has is left out.
 """

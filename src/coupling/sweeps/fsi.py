@@ -1,7 +1,7 @@
 """The case function of FSI sweeps: `coupling.fsi.run_fsi` on one `SweepCase`, with its recording.
 
 Each case is the coupled solve of `coupling.fsi.run_fsi` (no-flow reference state, then the
-partitioned loop); it returns its ``fsi`` record (interfaces.md: ``cl``, ``relative.station``,
+partitioned loop); it returns its ``fsi`` record (docs/cli.md: ``cl``, ``relative.station``,
 ``iterations``, ``history``, ``time_s``, ...) and writes its rerun recording. The rigid buoyancy-shaped solve ("Archimede") of
 ``foilfsi fsi`` is skipped: the sweep's figures do not use it.
 

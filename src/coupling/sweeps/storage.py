@@ -111,7 +111,7 @@ def flatten_scalars(value: Any, prefix: str = "") -> dict[str, Any]:
 
 
 _PARAMETER_COLUMNS = ("model", "speed_m_s", "depth_ratio", "alpha_deg", "layup_angle_deg")
-# Result columns placed first when present (the fsi contract of interfaces.md); the rest follow sorted.
+# Result columns placed first when present (the fsi keys of docs/cli.md); the rest follow sorted.
 _LEADING_RESULT_COLUMNS = (
     "converged",
     "iterations",

@@ -3,8 +3,8 @@
 Each receiver takes the pressure of its k nearest donors (a `scipy.spatial.cKDTree` query) weighted
 by 1 / d^p (Shepard 1968). The weights of a receiver sum to one, so a constant pressure is reproduced
 exactly; nothing more is, so the total force and moment carried to the skin differ from the fluid's
-(notes/coupling.md §4.3 pitfall b: global Shepard weights err by 28 % in pitching moment, a local
-k-nearest rule with p >= 2 does far better). `pressure_conservation` measures that difference, and the
+(global Shepard weights carry a long-range bias that can put the pitching moment off by tens of percent;
+a local k-nearest rule with p >= 2 does far better). `pressure_conservation` measures that difference, and the
 3D adapter records it at every iteration.
 
 A thin foil adds a trap: near the trailing edge the nearest panels of a skin point on the upper

@@ -7,8 +7,8 @@ The interpolant of donor values d_j at donor points y_j is
 (a radial kernel phi plus a linear polynomial, Beckert & Wendland 2001). Because the linear polynomial
 is part of the interpolant, every affine field is reproduced exactly, and a rigid motion
 u(x) = (R - I) x + t is affine whatever the size of the rotation: the fluid mesh then moves rigidly
-with a rigidly moving skin (notes/coupling.md §4.3: the property that makes H^T conserve force and
-moment).
+with a rigidly moving skin (the property that makes H^T conserve force and moment: Farhat, Lesoinne
+& Le Tallec, CMAME 157 (1998) 95-114).
 
 `RadialBasisTransfer.prepared` returns the interpolation *weights* (receiver values = H @ donor
 values), computed once before the FSI loop so that each iteration is a sparse product.

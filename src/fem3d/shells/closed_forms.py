@@ -16,8 +16,8 @@ A uniform pressure q0 has the coefficients q_mn = 16 q0 / (pi^2 m n) for odd m, 
 (D11 = D22 = D12 + 2 D66 = D) gives the classical w_center = 0.00406235 q a^4 / D for a square plate
 (S. Timoshenko, S. Woinowsky-Krieger, *Theory of Plates and Shells*, 1959, Table 8).
 
-Plate-beam (T. A. Weisshaar, B. L. Foist, J. Aircraft 22 (1985) 141-147; ../shared/notes/coupling.md
-§2.3): a strip of width b along laminate axis 1 with M22 = 0 (chordwise bending free) and N = 0 has the
+Plate-beam (T. A. Weisshaar, B. L. Foist, J. Aircraft 22 (1985) 141-147):
+a strip of width b along laminate axis 1 with M22 = 0 (chordwise bending free) and N = 0 has the
 beam stiffnesses EI = b Dr11, K = 2 b Dr16, GJ = 4 b Dr66 with Dr the reduced bending stiffness:
 D* = D - B A^-1 B (N = 0; D* = D for a symmetric laminate) condensed on M22 = 0:
 Dr_ij = D*_ij - D*_i2 D*_2j / D*_22. The bending slope w'' and twist rate phi' (phi right-handed about

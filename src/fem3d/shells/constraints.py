@@ -2,9 +2,9 @@
 
 x = T x_r with x_r the kept DOFs plus the master's six DOFs [u_m, theta_m]; a linked node moves by
 u_i = u_m + theta_m x (x_i - x_m) (and, if asked, rotates with theta_i = theta_m). The reduced system
-K_r = T^T K T, f_r = T^T f stays symmetric positive definite (../shared/notes/fem3d.md §4: the tie by
-transformation, never skfem.utils.mpc). Used to load a section "rigidly" (a tip diaphragm, the
-`tip-force:FZ@XC` load of the result contract) without the local distortion of point loads.
+K_r = T^T K T, f_r = T^T f stays symmetric positive definite (the tie by transformation; never
+skfem.utils.mpc, which drops the slave equations). Used to load a section "rigidly" (a tip diaphragm,
+the `tip-force:FZ@XC` named load of docs/conventions.md) without the local distortion of point loads.
 """
 
 from __future__ import annotations
