@@ -96,7 +96,7 @@ def test_bend_twist_ratio_equals_the_coupled_closed_form(case, section) -> None:
 
 
 def test_cli_structure_1d_record(case, section, capsys, tmp_path, monkeypatch) -> None:
-    """`foilfsi structure --model 1d --load ... --json` prints the keys of interfaces.md, the extras
+    """`foilfsi structure --model 1d --load ... --json` prints the keys of docs/cli.md, the extras
     (K45 factor, bend-twist ratio, section time apart) and writes the VTU; the text form prints the
     bend-twist ratio. The section analysis is reused from the fixture (monkeypatched) to keep the
     test fast; the record's numbers must equal the direct API's (same code path; 1e-9: the command

@@ -32,7 +32,7 @@ from beam_reference import (
 def test_cantilever_tip_force_timoshenko() -> None:
     """Tip force P on a Timoshenko cantilever: w = PL^3/(3EI) + PL/(kGA) (Timoshenko & Gere 1972).
 
-    The issue asks for 0.5 % with 20 elements; the element is exact for a uniform beam, so the
+    A 0.5 % target with 20 elements would be loose: the element is exact for a uniform beam, so the
     tolerance is round-off (1e-9), which also proves the absence of shear locking (a locking element
     would be stiff by orders of magnitude for L/h = 100).
     """
@@ -56,7 +56,7 @@ def test_cantilever_tip_torque() -> None:
 
 
 def test_coupled_section_tip_moments_give_compliance_times_moment() -> None:
-    """Pure tip moments on a fully coupled section: uniform strains = S . [0, M] (issue 4, to 1e-10).
+    """Pure tip moments on a fully coupled section: uniform strains = S . [0, M] (to 1e-10).
 
     Under end moments the resultants are constant, so the curvatures (differences of nodal rotations
     over the element length), the axial and shear strains ((u2 - u1)/L + t x theta_mid) and the

@@ -20,7 +20,7 @@ from hydrofoil import load_case, parse_load
 
 
 def test_projection_conserves_force_and_moment() -> None:
-    """Eq. 7-11 conserve the total force and the total moment about any point (issue 4: 1e-12
+    """Eq. 7-11 conserve the total force and the total moment about any point (to 1e-12
     relative): F1 + F2 = F and N1 x F1 + M1 + N2 x F2 + M2 = X x F exactly, so only round-off of sums
     over 5000 points remains.
     """
@@ -88,7 +88,7 @@ def test_weight_and_buoyancy_half_element_lumping() -> None:
 def test_named_tip_loads_act_on_the_tip_section() -> None:
     """`tip-force:FZ@XC` acts through x = XC c on the tip chord line (moment about y = -(XC c - x_sc) FZ
     about the shear centre), `tip-torque:MY` is the moment MY about +y; `reference` is weight and
-    buoyancy (interfaces.md). Exact arithmetic, 1e-12.
+    buoyancy (docs/conventions.md). Exact arithmetic, 1e-12.
     """
     case = load_case("ifremer-naca0015")
     section = SectionProperties(

@@ -26,7 +26,7 @@ def test_tip_moment_rolls_the_cantilever_into_a_circle(predictor: Predictor) -> 
     """M = 2 pi EI / L bends a cantilever into a full circle: the tip returns to the root with its
     rotation back to the identity (exact elastica; Simo & Vu-Quoc, CMAME 58, 1986, Fig. 7).
 
-    Issue 4 asks for the tip within 1 % of L. Under a pure moment every element of the one-point
+    A 1 % of L target would be loose. Under a pure moment every element of the one-point
     element is a chord of the circle at its exact length, so the polygon closes exactly: the tolerance
     is the Newton tolerance (1e-6 L leaves margin for it).
     """
@@ -88,7 +88,7 @@ def test_cantilever_tip_force_follows_the_elastica(load_parameter: float) -> Non
 
 
 def test_small_loads_nonlinear_equals_linear() -> None:
-    """Nonlinear = linear for small loads (issue 4: to 1e-6), on a fully coupled section with nodal
+    """Nonlinear = linear for small loads (to 1e-6), on a fully coupled section with nodal
     forces and moments, rigidly linked offset forces, weight and buoyancy.
 
     The geometric terms are O(rotation) relative: at rotations below 1e-6 rad the two solutions agree

@@ -32,7 +32,7 @@ def cloud(count: int = 2000) -> np.ndarray:
 def test_rigid_translation_and_finite_rotation_are_reproduced_exactly() -> None:
     """Nodal values of a rigid motion x -> c + Q x (finite Q) move every point rigidly: the geodesic
     interpolation of equal rotations is that rotation and the linear interpolation of c + (Q - I) X
-    is exact on the element (issue 4: exactly, i.e. to round-off 1e-14 m)."""
+    is exact on the element (exactly, i.e. to round-off 1e-14 m)."""
     model = kinked_beam()
     template = solve_nonlinear(model, nodal_loads(model, -1, [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]), load_steps=1)
     rotation = rotation_about([0.2, 0.9, -0.4], 1.3)

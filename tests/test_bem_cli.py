@@ -1,4 +1,4 @@
-"""``foilfsi flow`` and ``foilfsi convergence bem``: the JSON contract of interfaces.md, files, errors.
+"""``foilfsi flow`` and ``foilfsi convergence bem``: the JSON contract of docs/cli.md, files, errors.
 
 Run on a copy of the embedded case with coarse meshes (the numbers are checked elsewhere; here the
 command line, its defaults and outputs).

@@ -6,7 +6,7 @@ Sphere in a uniform stream: phi = U a cos(theta) / 2 on r = a and Cp = 1 - (9/4)
 (L. M. Milne-Thomson, Theoretical Hydrodynamics, 5th ed., §16.22; Katz and Plotkin 2001 §3.11).
 Prolate spheroid: maximum surface speed (1 + k) U with Lamb's inertia coefficients k1 = alpha0 /
 (2 - alpha0) (axial flow) and k2 = beta0 / (2 - beta0) (cross flow) (H. Lamb, Hydrodynamics, 6th ed.,
-§114 and §373); notes/bem.md §3a tabulates 1.0452 and 1.9171 for a/b = 6.
+§114 and §373); for a/b = 6 they give 1 + k = 1.0452 and 1.9171.
 """
 
 from __future__ import annotations
@@ -29,8 +29,8 @@ def _lamb_coefficients(aspect_ratio: float) -> tuple[float, float]:
     return alpha0 / (2.0 - alpha0), beta0 / (2.0 - beta0)
 
 
-def test_lamb_coefficients_match_the_notes_table():
-    """The closed form reproduces the notes' table for a/b = 6 (guards the reference itself)."""
+def test_lamb_coefficients_for_a_six_to_one_spheroid():
+    """The closed form gives k1 = 0.0452 and k2 = 0.9171 for a/b = 6 (guards the reference itself)."""
     k1, k2 = _lamb_coefficients(6.0)
     assert k1 == pytest.approx(0.0452, abs=1e-4)
     assert k2 == pytest.approx(0.9171, abs=1e-4)
@@ -39,7 +39,7 @@ def test_lamb_coefficients_match_the_notes_table():
 def test_sphere_pressure_coefficient_matches_potential_flow():
     """Cube-sphere of 1944 panels: |Cp - (1 - 9/4 sin^2 theta)| < 0.01 everywhere.
 
-    Tolerance: the issue's acceptance; second-order convergence of the panel method (notes §3a measure
+    Tolerance 0.01: second-order convergence of the panel method (an independent Morino code measures
     0.0099 at 2048 panels with a latitude-longitude sphere). This mesh has warped panels, so it also
     exercises the Gauss-identity diagonal of closed bodies; it gives 0.007.
     """
@@ -61,7 +61,7 @@ def test_sphere_pressure_coefficient_matches_potential_flow():
 def test_prolate_spheroid_maximum_surface_speed(direction):
     """6:1 prolate spheroid, 40 x 32 panels: max |V| within 1 % of (1 + k) U (Lamb).
 
-    Tolerance: the issue's acceptance; the speed maximum lies on the smooth mid-body where the
+    Tolerance 1 %: the speed maximum lies on the smooth mid-body where the
     discretisation error is O(h^2) (measured 0.02 % axial).
     """
     mesh = spheroid_mesh(semi_axis=6.0, radius=1.0, n_axial=40, n_around=32)

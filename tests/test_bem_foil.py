@@ -3,8 +3,8 @@
 References
 ----------
 Lift slope of a rectangular wing of aspect ratio 5.5 with a thick (NACA0015) section: lifting-line and
-panel estimates 4.40 - 4.83 per rad (notes/bem.md §3b: Helmbold 4.40, Glauert 4.43, thick-section
-Glauert 4.83, Morino panel code 100 x 24: 4.51); the issue's window 4.4 - 4.6 per rad.
+panel estimates 4.40 - 4.83 per rad (Helmbold's formula 4.40; Glauert's lifting line 4.43 with a 2 pi section
+slope, 4.83 with the thick section's 7.095; an independent Morino code, 100 x 24: 4.51); window 4.4 - 4.6 per rad.
 Induced drag of an elliptic loading: D_i = L^2 / (pi q b^2) (Prandtl; Katz and Plotkin 2001 §8.1).
 """
 
@@ -47,7 +47,7 @@ def test_lift_slope_of_the_aspect_ratio_5_5_foil(default_foil_results):
 
 
 def test_symmetric_foil_at_zero_incidence_has_no_lift(default_foil_results):
-    """NACA0015 at alpha = 0 in infinite fluid: CL = 0 to 1e-8 (notes §5 pitfall 1: a closed sharp TE)."""
+    """NACA0015 at alpha = 0 in infinite fluid: CL = 0 to 1e-8 (it needs a closed sharp TE)."""
     result = default_foil_results[0.0]
     assert abs(result.cl) < 1e-8
     assert abs(result.cl_wake) < 1e-8
@@ -55,7 +55,7 @@ def test_symmetric_foil_at_zero_incidence_has_no_lift(default_foil_results):
 
 
 def test_pressure_and_wake_circulation_lift_agree(default_foil_results):
-    """Pressure-integrated and Kutta-Joukowski lift within 2 % (notes §5 pitfall 11: 1.3 % there)."""
+    """Pressure-integrated and Kutta-Joukowski lift within 2 % (1.3 % in an independent Morino code)."""
     result = default_foil_results[4.0]
     assert result.cl_wake == pytest.approx(result.cl, rel=0.02)
     # Force bookkeeping: the sum of -p n A, and the moment about a point from the stored reference.
@@ -69,7 +69,7 @@ def test_pressure_and_wake_circulation_lift_agree(default_foil_results):
 def test_pressure_kutta_condition_removes_the_trailing_edge_jump(case):
     """The linear Morino condition leaves Cp_upper != Cp_lower at the TE; the correction closes it.
 
-    Notes §5 pitfall 2. Tolerance: the settings' kutta_tolerance (1e-6) on max |Cp_u - Cp_l|.
+    The linear jump grows toward the tips. Tolerance: the settings' kutta_tolerance (1e-6) on max |Cp_u - Cp_l|.
     """
     condition = FlowCondition(speed=0.8, alpha_deg=4.0, depth=0.69)
     coarse = dataclasses.replace(case.bem, chordwise_panels=40, spanwise_panels=10)

@@ -4,11 +4,11 @@ References
 ----------
 Limits of (U0 . grad)^2 phi + g phi_z = 0: Fr -> 0 gives the rigid lid phi_z = 0, Fr -> infinity with
 no upstream disturbance gives phi = 0 on z = 0; both are solved exactly by the method of images
-(positive / negative image; J. N. Newman, Marine Hydrodynamics (1977) §6.17; notes/bem.md §3a).
+(positive / negative image; J. N. Newman, Marine Hydrodynamics (1977) §6.17).
 Kelvin transverse waves: wavelength 2 pi U^2 / g behind the body and none ahead of it (the radiation
 condition; H. Lamb, Hydrodynamics §256; Newman 1977 §6.19).
 Wave resistance of a submerged 6:1 prolate spheroid (length L, radius L/12, axis at depth L/8):
-Cw = 5.96e-3 at Fn = 0.5 by Kelvin-source panels (weymouth/NeumannKelvin.jl, notes §3d).
+Cw = 5.96e-3 at Fn = 0.5 by Kelvin-source panels (weymouth/NeumannKelvin.jl, its spheroid example).
 """
 
 from __future__ import annotations
@@ -70,9 +70,9 @@ def test_deep_foil_at_the_validation_condition_sees_only_the_rigid_lid():
     """h/c = 2.76, U = 0.8 m/s (paper's validation point), default free-surface grid.
 
     Waves are negligible (k0 h = 10.6, e^(-2 k0 h) = 6e-10), so CL is that of the rigid lid within
-    1 %. The issue asked for CL within 1 % of infinite fluid; that cannot hold for this foil: h is half
+    1 %. CL within 1 % of infinite fluid cannot hold for this foil: h is half
     the span, and the rigid-lid image of the trailing vortices (ground effect seen from above) raises
-    CL by about 3.5 % (notes §3c: 0.325 vs 0.315). The test pins that shift between 2 and 5 %.
+    CL by about 3.5 % (an independent Morino code: 0.325 vs 0.315). The test pins that shift between 2 and 5 %.
     """
     case = load_case()
     case = case.replaced(bem=dataclasses.replace(case.bem, chordwise_panels=32, spanwise_panels=8))
@@ -88,8 +88,8 @@ def test_kelvin_transverse_waves_behind_the_foil_and_none_ahead():
     """U = 1.2 m/s, h/c = 1, 32 panels per wavelength: lambda within 3 % of 2 pi U^2 / g; ahead of the
     foil (beyond lambda / 4) |eta| < 5 % of the downstream amplitude.
 
-    Tolerances: the issue's acceptance. The four-point upstream operator lengthens waves by ~3.7 % at
-    30 panels per wavelength in 1D (notes §5 pitfall 7); measured here 0.4 %. At 1.2 m/s the waves
+    Tolerances: 3 % and 5 %. The four-point upstream operator lengthens waves by ~3.7 % at
+    30 panels per wavelength in its 1D dispersion relation; measured here 0.4 %. At 1.2 m/s the waves
     (e^(-k0 h) = 0.18) dominate the foil's local, non-wave disturbance ahead of it; at 0.8 m/s the
     latter alone is 10 % of the weak wave (e^(-k0 h) = 0.02) one wavelength ahead.
     """
@@ -125,7 +125,7 @@ def test_submerged_spheroid_wave_resistance():
     """6:1 spheroid, Fn = 0.5, 31 panels per wavelength: Cw within 15 % of the Kelvin-source value 5.96e-3.
 
     Tolerance: Rankine panels with the upstream difference damp the waves (4 % amplitude per wavelength
-    at 30 panels per wavelength, notes §5 pitfall 7) and the grid is truncated 2 lengths downstream and
+    at 30 panels per wavelength, in 1D) and the grid is truncated 2 lengths downstream and
     1.5 to the side: measured -13 % here, -8 % on a grid twice as large. Potential flow has no drag in
     infinite fluid (checked to 1e-12).
     """

@@ -73,7 +73,7 @@ def test_exact_kernels_match_direct_quadrature():
 def test_doublet_is_the_solid_angle_with_principal_value_zero_in_plane():
     """Just above/below the panel D -> +/- 2 pi; in its plane (own centroid, or beside it) D = 0.
 
-    Notes §5 pitfall 4: atan2(+-0, <0) would give +-pi for in-plane points and wreck the solution.
+    Why it matters: atan2(+-0, <0) would give +-pi for in-plane points and wreck the solution.
     """
     mesh = _tilted_quad()
     geometry = PanelGeometry.from_mesh(mesh)
@@ -255,7 +255,7 @@ def test_fused_free_surface_rows_equal_the_reference_composition():
 def test_upstream_difference_is_second_order_and_upwind():
     """D reproduces phi_xx of a cubic exactly from the fourth point on, using only upstream points.
 
-    Dawson-type four-point operator (weights (2, -5, 4, -1) / dx^2 on a uniform grid; notes §2).
+    Dawson-type four-point operator (weights (2, -5, 4, -1) / dx^2 on a uniform grid; C. W. Dawson, 1977).
     """
     grid = free_surface_grid(load_case(), None)
     operator = grid.upstream_second_derivative().toarray()

@@ -1,7 +1,7 @@
 """Re-solves after a deformation (an FSI iteration) against fresh solves of the same deformed mesh.
 
 Reference: a cold solve (assembly + LU factorisation + exact Newton pressure-Kutta) of the deformed
-mesh. Notes §5 pitfall 6: an iterative path must be verified against the direct one; here the re-solve
+mesh. An iterative path must be checked against the direct one (they may differ near singularity); here the re-solve
 (stale-LU preconditioned GMRES, stale Kutta sensitivities) must agree to the solver tolerances.
 """
 

@@ -3,7 +3,7 @@
 The numbers in compare.json are checked against the records they come from (the differences are
 recomputed from the two models' values, the bend-twist ratio from the sweep) and against the physics
 the seed paper reports (upward bending twists the default lay-up nose-up, the beam and the 3D model
-agree to the 3D foil issue's 6 % on the tip-force load at this coarse level within a loose 15 %).
+agree within 6 % at the converged level; on the tip-force load at this coarse level within a loose 15 %).
 """
 
 from __future__ import annotations
@@ -87,7 +87,7 @@ def test_physics_of_the_comparison(reduced_compare: tuple[Path, dict]) -> None:
     for model in ("1d", "3d"):
         assert tip_force["values"]["station_vertical_displacement_m"][model] > 0.0
         assert tip_force["values"]["station_twist_deg"][model] > 0.0
-    # 6 % is the 3D foil issue's target at the converged level; the coarse 3D mesh here gets 15 %
+    # 6 % is the agreement at the converged level (tests/test_fem3d_vs_beam.py); the coarse 3D mesh here gets 15 %
     assert abs(tip_force["relative_difference"]["station_vertical_displacement"]) < 0.15
     assert abs(tip_force["relative_difference"]["station_twist"]) < 0.15
     for model in ("1d", "3d"):

@@ -1,4 +1,4 @@
-"""``foilfsi fsi`` command line: bad input exits 2 with one line naming the option (interfaces.md).
+"""``foilfsi fsi`` command line: bad input exits 2 with one line naming the option (docs/cli.md).
 
 The successful and non-converging runs (exit 0 and 3) are in test_coupling_fsi.py, beside the other
 coupled runs.

@@ -1,6 +1,6 @@
 """Static divergence of a bend-twist coupled cantilever: the coupled loop (beam1d + strip theory) vs closed forms.
 
-Reference (notes/coupling.md §5, re-derived here): uniform cantilever with M_b = EI w'' + K theta',
+Reference (derived here from the beam equations): uniform cantilever with M_b = EI w'' + K theta',
 T = K w'' + GJ theta', strip lift l = q c a (alpha + theta) at e ahead of the beam axis. Eliminating w,
 
     theta''' + lambda_e theta' + lambda_k theta = -lambda_k alpha        (eta = y / L)
@@ -16,13 +16,13 @@ expm([[0, 1, 0], [0, 0, 1], [-lambda_k, -lambda_e, 0]]) vanishes. Classic specia
   Diederich-Budiansky constant 6.33 of forward-swept-wing bending divergence (Diederich & Budiansky,
   NACA TN 1680, 1948);
 * beta = K L / (EI e) = -1 and +1: q_D / q_D0 = (4 / pi^2) lambda_e*(beta) (1 - psi^2) with
-  lambda_e*(-1) = 1.762 and lambda_e*(+1) = 4.239 (notes §5 table).
+  lambda_e*(-1) = 1.762 and lambda_e*(+1) = 4.239 (roots of the determinant below).
 
 The section law goes into beam1d as K44 = GJ, K55 = EI, K45 = K (torsion / vertical bending). The loop
 measures q_D in two independent ways: (1) the dominant eigenvalue lambda of the coupled fixed-point
 map it estimates from its own iterates at a sub-critical q (linear model: lambda = q / q_D), and (2)
 the static-divergence flag, which must be raised just above q_D and not just below, with plain and
-with Aitken-accelerated iterations. Tolerance 2 % (the issue); the discretisation (40 elements, one
+with Aitken-accelerated iterations. Tolerance 2 %; the discretisation (40 elements, one
 strip per element, Eq. 7-11 lumping) errs by about 0.1 %.
 """
 
@@ -71,7 +71,7 @@ def closed_form_divergence(offset: float, coupling: float) -> float:
 
 
 def test_closed_form_reproduces_the_classic_constants() -> None:
-    """The determinant gives pi^2/4, 6.3297 and the beta = -1, +1 entries of the notes' table."""
+    """The determinant gives pi^2/4, 6.3297 and the beta = -1, +1 values quoted above."""
     offset = 0.05
     q_d0 = math.pi**2 * GJ / (4 * offset * CHORD * SLOPE * SPAN**2)
     assert closed_form_divergence(offset, 0.0) == pytest.approx(q_d0, rel=1e-9)

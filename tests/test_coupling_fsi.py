@@ -3,15 +3,15 @@
 References and tolerances
 -------------------------
 * Seed paper §3.4: the loop stops when eps_s and eps_f are both below 0.5 %; "a typical number of
-  iterations to reach convergence ... is about 5". The issue asks for at most 10 at alpha = 4 deg,
+  iterations to reach convergence ... is about 5". This test allows at most 10 at alpha = 4 deg,
   h/c = 2.76, U = 0.8 m/s, for both models, on the default meshes (the case's BEM panels with the
   Neumann-Kelvin free surface; the 3D model on its coarse level, see below).
 * 1D vs 3D (paper §4.3, Figure 15: "the two numerical models give similar results"): relative station
-  displacement and twist within 7 % (the issue: the structural models alone differ by up to 6 %), C_L
+  displacement and twist within 7 % (the structural models alone differ by up to 6 %), C_L
   within 2 % (the same BEM on shapes a few per cent apart).
 * Transfers on the default meshes (the case's BEM panels and the 3D skin): RBF rigid motion to 1e-10
   (exact with the linear polynomial, round-off only); IDW of a smooth pressure field conserves the force
-  within 1 % and the moment within 2 % (issue; the IDW smoothing error).
+  within 1 % and the moment within 2 % (the IDW smoothing error).
 * The paper's findings (§4.1, §4.3): at alpha = 0 the relative displacement and twist are not zero (the
   buoyancy-bent foil is twisted nose-up by the bend-twist coupling, so it lifts); the zero-lift angle is
   negative; C_L(4 deg) / C_L(3 deg) at 1.2 m/s exceeds the rigid foil's 4/3 (about 1.52 measured); the

@@ -9,8 +9,8 @@ Equilibrium k theta = e q c L a (alpha + theta) gives (Bisplinghoff, Ashley & Ha
 
 The fixed-point map theta -> lambda (alpha + theta) is linear with eigenvalue lambda, so plain
 (Gauss-Seidel) iterations contract at the rate lambda and Aitken's secant step is exact after one pair
-(notes/coupling.md §4.2). Beyond q_D Aitken still converges, to the unstable equilibrium (theta* < 0
-for alpha > 0): the loop must flag it (lesson 3 of notes §4.2).
+(Küttler & Wall 2008). Beyond q_D Aitken still converges, to the unstable equilibrium (theta* < 0
+for alpha > 0): the loop must flag it.
 """
 
 from __future__ import annotations
@@ -90,7 +90,7 @@ def test_adapters_satisfy_the_protocols() -> None:
 
 @pytest.mark.parametrize("q_ratio", [0.3, 0.5, 0.8])
 def test_gauss_seidel_matches_typical_section_equilibrium(q_ratio: float) -> None:
-    """Plain iterations stop by the 0.5 % rule with the error r/(1-r) eps predicted by notes §4.2."""
+    """Plain iterations stop by the 0.5 % rule with the error r/(1-r) eps of a contraction at rate r."""
     structure, fluid = _models(q_ratio)
     settings = CouplingSettings(eps_structure=0.005, eps_force=0.005, max_iterations=100)
     result = couple(structure, fluid, settings)
@@ -128,7 +128,7 @@ def test_plain_iterations_beyond_divergence_raise_static_divergence() -> None:
 
 
 def test_aitken_converging_to_the_unstable_equilibrium_is_flagged() -> None:
-    """Notes §4.2 lesson 3: accelerated iterations converge above q_D; the loop must not accept that."""
+    """Accelerated iterations converge above q_D (to the unstable equilibrium); the loop must not accept that."""
     structure, fluid = _models(1.1)
     settings = CouplingSettings(relaxation=Relaxation.AITKEN, initial_relaxation=0.5, max_iterations=20)
     with pytest.raises(StaticDivergenceError) as caught:

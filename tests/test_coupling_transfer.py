@@ -9,8 +9,8 @@ References and tolerances
   kernel="thin_plate_spline", degree=1)`` (the reference implementation); they agree to round-off.
 * Wendland C2: phi(r) = (1 - r/R)^4 (4 r/R + 1) (Wendland 1995; preCICE BasisFunctions.hpp).
 * IDW (Shepard 1968) reproduces constants exactly; for a smooth field carried from panels of the seed
-  paper's BEM resolution (100 x 24) to a finer skin, the issue asks for the total force within 1 % and
-  the moment within 2 % (the IDW smoothing error, notes/coupling.md §4.3).
+  paper's BEM resolution (100 x 24) to a finer skin, the test asks for the total force within 1 % and
+  the moment within 2 % (the IDW smoothing error).
 * Cut faces tile their parent with shared straight edges, so their vector areas sum to the parent's
   exactly (round-off), on the undeformed and on any deformed mesh; for planar faces under a uniform
   pressure the moments also agree exactly (both are -p c x A with c the area centroid).

@@ -5,7 +5,7 @@ References
 - Seed paper §2.1 and §4.3 (and docs/conventions.md): the -30 deg planform lay-up twists the foil nose-up when
   it bends up; with the same fibres on both skins (planform rule, CAS) a +30 deg lay-up twists it the
   other way (bend-twist, not extension-twist, coupling).
-- Conditioning (issue 6): a foam 1000x stiffer or softer than Airex must still solve to round-off
+- Conditioning: a foam 1000x stiffer or softer than Airex must still solve to round-off
   (normwise backward error), and the solution must follow the two physical limits: foam-dominated,
   w proportional to 1 / (E_foam I + EI_skin) (Euler-Bernoulli, I of the solid NACA section and the
   skin's thin-wall EI between int z^2/a11 ds and int A11 z^2 ds); skin-dominated, w independent of
@@ -167,7 +167,7 @@ def test_section_fit_recovers_rigid_motion():
 
 
 def test_cli_structure_3d_json_and_vtu(tmp_path):
-    """``foilfsi structure --model 3d`` prints the interfaces.md record and writes a readable VTU."""
+    """``foilfsi structure --model 3d`` prints the docs/cli.md record and writes a readable VTU."""
     import meshio
 
     vtu = tmp_path / "foil.vtu"

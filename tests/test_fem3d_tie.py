@@ -2,13 +2,13 @@
 
 References
 ----------
-- Patch tests of a tie (e.g. the CalculiX/Abaqus node-to-surface *TIE requirement, notes
-  ../shared/notes/fem3d.md §4): a rigid motion u = a + w x x (skin rotations = w) and a uniform strain
+- Patch tests of a tie (e.g. the requirement on the node-to-surface *TIE of the CalculiX
+  and Abaqus manuals): a rigid motion u = a + w x x (skin rotations = w) and a uniform strain
   u = E x of the foam must be carried exactly by the tied DOFs. For the shared-node TET10 model the
   tied DOFs are the mid-edge nodes on the skin (straight-edge average + (theta_a - theta_b) x (x_b - x_a) / 8);
   for a separate skin mesh they are the skin translations (foam interpolation at the projection + the
   rigid link theta x gap). Tolerance: round-off (1e-12 of the field).
-- Issue 6: a non-matching tie changes the default case's station displacement by less than 1 % against
+- A non-matching tie changes the default case's station displacement by less than 1 % against
   the matching tie.
 """
 
@@ -102,7 +102,7 @@ def test_non_matching_tie_carries_rigid_motion_and_uniform_strain(non_matching):
 
 @pytest.mark.parametrize("load", ["reference", "tip-force:100@0.25"])
 def test_non_matching_tie_changes_station_displacement_below_one_percent(matching, non_matching, load):
-    """Issue 6 acceptance: |w_non-matching / w_matching - 1| < 1 % at the station."""
+    """Acceptance: |w_non-matching / w_matching - 1| < 1 % at the station."""
     results = []
     for model in (matching, non_matching):
         response = model.solve(model.load_vector(parse_load(load)))

@@ -1,7 +1,7 @@
-"""3D reference vs the 1D equivalent beam on the default case, same linear loads (issue 6 acceptance).
+"""3D reference vs the 1D equivalent beam on the default case, same linear loads.
 
-Reference: seed paper §4.3 (the Abaqus 3D and 1D models "give similar results"); issue 6 sets the
-tolerances: station vertical displacement and twist within 6 % at the converged 3D level, bend-twist
+Reference: seed paper §4.3 (the Abaqus 3D and 1D models "give similar results"); the targets
+are: station vertical displacement and twist within 6 % at the converged 3D level, bend-twist
 ratio (twist over displacement) within 2 %. The beam has the case's restrained-warping clamp
 (`beam1d.section.end_effects`, computed from the section, nothing taken from 3D); with it the models
 agree within 2.5 % on every load and quantity (tolerance 3 %: the fine level's GCI is 1.2 %, and the

@@ -201,7 +201,7 @@ def _toml_value(value) -> str:
 
 @pytest.mark.parametrize("name", sorted(BAD_CASES))
 def test_bad_case_file_exits_2_with_one_line(name: str, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
-    """The CLI prints one line naming the field on stderr and exits 2 (interfaces.md)."""
+    """The CLI prints one line naming the field on stderr and exits 2 (docs/cli.md)."""
     edit, message = BAD_CASES[name]
     path = _write_case(tmp_path, _edited(edit))
     assert main(["case", "show", "--case", str(path)]) == 2

@@ -16,7 +16,7 @@ meshes are built in (X, Y) and handed to the solver as our (x, z) = (Y, X), and 
 after `becas_stiffness_order` (our index k is BECAS index [2, 1, 0, 5, 4, 3][k]). A BECAS shear centre
 (X, Y) is our (z, x).
 
-Tolerance: 0.1 % (issue 3); the references carry four significant digits (rounding <= 0.013 %).
+Tolerance: 0.1 %; the references carry four significant digits (rounding <= 0.013 %).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""``foilfsi section`` and ``foilfsi convergence section``: the JSON contract of interfaces.md and files."""
+"""``foilfsi section`` and ``foilfsi convergence section``: the JSON contract of docs/cli.md and files."""
 
 from __future__ import annotations
 

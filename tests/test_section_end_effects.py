@@ -152,7 +152,7 @@ def test_default_foil_clamp_stiffens_by_about_five_percent(case) -> None:
     """The seed paper's foil: the restrained-warping clamp (the case default) lowers the station
     response of the linear beam under the reference load (weight and buoyancy) by 5.2 % (displacement)
     and 3.9 % (twist) against beam theory's clamp; the 3D model measured 5.9 / 5.9 % (3D vs the
-    free-warping beam, issue 6), of which 1.7 % is the 3D model's own flexibility under a tip force
+    free-warping beam, benchmarks.fem3d), of which 1.7 % is the 3D model's own flexibility under a tip force
     (free-warping 3D clamp). Range [3, 7] %: what the physical argument fixes is the sign and the size,
     a root region of ~ a quarter chord. The end compliance is negative definite on the bending and
     torsion block (the clamp only stiffens), and its far field is rigid (the prism was long enough)."""

@@ -6,7 +6,7 @@ Thin-walled closed form of a single cell (`beam1d.section.thin_walled`; Berdiche
 Composites Engineering 2 (1992) 411-432): Bredt's GJ = 4 A_e^2 / int ds / C_hat and the bend-twist term
 K45 = 2 A_e int (B_hat / C_hat) z ds / int ds / C_hat of a circumferentially asymmetric (planform) lay-up.
 The same lay-up in the contour convention (same local angle on both skins) is circumferentially uniform
-and couples extension with twist instead (K14), cf. the CUS/CAS discussion of the section notes.
+and couples extension with twist instead (K14), cf. docs/conventions.md, "Ply angles".
 Frame and sign (docs/conventions.md, `beam1d.section.properties`): kappa1 > 0 is a nose-up twist rate and
 M2 > 0 bends the tip up, so upward bending twists the foil nose-up when S45 > 0; the seed paper reports
 nose-up twist for its -30 deg lay-up (wash-in), which is the sign chosen in `hydrofoil.laminates`.

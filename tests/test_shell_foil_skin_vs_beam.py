@@ -11,7 +11,7 @@ tip load (point or distributed nodal forces on a hollow skin distort the section
 meaningless).
 
 Compared: vertical displacement of the tip's mid-chord point and tip twist (rotation about +y, nose-up
-positive, from the rigid motion of the tip section), within 3 % (the issue's tolerance). Measured at
+positive, from the rigid motion of the tip section), within 3 %. Measured at
 this mesh: 1.3-1.9 % low for both, mostly from the root clamp and the tip diaphragm, which restrain the
 skin's warping (and through the CAS lay-up its bend-twist coupling) where the Timoshenko beam has none.
 That restraint matters inside the span: at y = 0.6 m the shell twists 17-19 % less than the beam and at

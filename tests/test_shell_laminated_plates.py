@@ -5,12 +5,12 @@ References
 J. N. Reddy, *Mechanics of Laminated Composite Plates and Shells*, 2nd ed., 2004, §6.2 (Navier solutions
 for SS-1 cross-ply and SS-2 antisymmetric angle-ply laminates); the series is written in
 `fem3d.shells.closed_forms` and validated here on the isotropic plate: w_c = 0.00406 q a^4 / D
-(Timoshenko & Woinowsky-Krieger, *Theory of Plates and Shells*, 1959, Table 8: 0.00406) and on Reddy's
-sinusoidal-load values quoted in ../shared/notes/fem3d.md §3: w = 100 E2 h^3 w_c / (q a^4) = 1.0636 for
+(Timoshenko & Woinowsky-Krieger, *Theory of Plates and Shells*, 1959, Table 8: 0.00406) and on CLT
+Navier values computed apart from this code: w = 100 E2 h^3 w_c / (q a^4) = 1.0636 for
 [0/90] (SS-1) and 0.6547 for [45/-45] (SS-2), E1/E2 = 25, G12 = 0.5 E2, nu12 = 0.25, and 1.6955 for
 [0/90] under uniform load.
 
-Plates: a = 1 m, a/h = 100 (thin, Kirchhoff regime), 16 x 16 cells, full plate. Tolerance 2 % (the issue's);
+Plates: a = 1 m, a/h = 100 (thin, Kirchhoff regime), 16 x 16 cells, full plate. Tolerance 2 %;
 measured errors at this mesh are 0.1-0.9 %.
 """
 

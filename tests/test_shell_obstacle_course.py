@@ -8,7 +8,7 @@ used by the Altair OptiStruct verification manual (OS-V:0730 Scordelis-Lo 0.3024
 1.754e-3 for the load along the root's width, 5.424e-3 across it) and code_aster V3.03.106 / SAP2000 for
 the hemisphere (0.094). Geometry and material in `fem3d.shells.problems`.
 
-Tolerances are those of the issue (2 % Scordelis-Lo, 3 % hemisphere and twisted beam), at the meshes named
+Tolerances: 2 % for Scordelis-Lo, 3 % for the hemisphere and the twisted beam, at the meshes named
 in each test. Flat facets converge to these values from below or oscillate slightly around them; the
 measured values at these meshes (see benchmarks.shells) are 0.3-1 % off.
 """

@@ -6,7 +6,7 @@ R. H. MacNeal, R. L. Harder, "A proposed standard set of problems to test finite
 Finite Elem. Anal. Des. 1 (1985) 3-20: the distorted 0.24 x 0.12 patch with interior nodes at
 (0.04, 0.02), (0.18, 0.03), (0.16, 0.08), (0.08, 0.08), the membrane field u = 1e-3 (x + y/2),
 v = 1e-3 (y + x/2) and the bending field w = 1e-3 (x^2 + xy + y^2)/2.
-Pure-moment patch test of ../shared/notes/fem3d.md §3: the foil laminate (taffeta 0 deg over UD -30 deg,
+Pure-moment patch test of classical lamination theory: the foil laminate (taffeta 0 deg over UD -30 deg,
 B != 0) under a uniform moment M11 = 1 N m/m with free supports must give the CLT strains
 [eps0; kappa] = ABD^-1 [0, 0, 0, 1, 0, 0] exactly; it checks B, D16 and the sign conventions together.
 
@@ -103,7 +103,7 @@ def test_macneal_harder_patch_displacement(cells: np.ndarray, kind: str, seed: i
 
 @pytest.mark.parametrize("cells", [PATCH_TRIANGLES, PATCH_QUADS], ids=["Shell3", "Shell4"])
 def test_pure_moment_patch_foil_laminate(cells: np.ndarray) -> None:
-    """notes/fem3d.md §3: M11 = 1 N m/m on a free patch of the foil laminate gives ABD^-1 [0, 0, 0, 1, 0, 0].
+    """CLT: M11 = 1 N m/m on a free patch of the foil laminate gives ABD^-1 [0, 0, 0, 1, 0, 0].
 
     The patch lies in the global x-y plane with e1 = +y (the span), e2 = -x, e3 = +z, so the planform
     angles are the laminate-frame angles (-30 deg UD). Edge moments are lumped consistently: the normal

@@ -3,7 +3,7 @@
 References
 ----------
 T. A. Weisshaar, B. L. Foist, "Vibration tailoring of advanced composite lifting surfaces", J. Aircraft
-22 (1985) 141-147, and ../shared/notes/coupling.md §2.3: EI = b (D11 - D12^2/D22), K = 2 b (D16 -
+22 (1985) 141-147: EI = b (D11 - D12^2/D22), K = 2 b (D16 -
 D12 D26/D22), GJ = 4 b (D66 - D26^2/D22); for an unsymmetric laminate the bending stiffness at N = 0,
 D* = D - B A^-1 B, replaces D (`fem3d.shells.closed_forms`). Cantilever under a tip force P:
 w = GJ/det P L^3/3, phi = -K/det P L^2/2, det = EI GJ - K^2.
@@ -11,7 +11,7 @@ w = GJ/det P L^3/3, phi = -K/det P L^2/2, det = EI GJ - K^2.
 The closed form ignores the clamp, which also stops the chordwise (anticlastic) curvature and the
 twist-bending deformation of the section near the root; that boundary layer is about one width long,
 so the shell is stiffer by an amount proportional to b/L (measured: 8.4 % at L/b = 10, 4.4 % at 20 for the
-UD strip). The tests use L/b = 40, where the issue's 3 % holds, and also extrapolate linearly in b/L from
+UD strip). The tests use L/b = 40, where a 3 % tolerance holds, and also extrapolate linearly in b/L from
 L/b = 20 and 40, which must land within 1 % of the closed form (a check of the stiffness itself, free of
 the root effect). Meshes: 4 cells across, square-ish cells (L/b * 4 along).
 """

@@ -1,4 +1,4 @@
-"""Killing a worker, then the whole sweep, loses no finished case; a rerun completes the rest (issue 10).
+"""Killing a worker, then the whole sweep, loses no finished case; a rerun completes the rest.
 
 A sweep of 16 cases of 0.3 s each runs in a separate process group on a 2-worker LocalCluster. After a
 few cases we SIGKILL the worker that ran one of them (the nanny restarts it and its case is retried),

@@ -1,4 +1,4 @@
-"""A sweep on a dask LocalCluster gives the serial results value for value (issue 10, acceptance 1).
+"""A sweep on a dask LocalCluster gives the serial results value for value.
 
 The cluster is the default engine: worker processes with one thread each (BLAS pinned to one thread by
 the nanny), a memory limit per worker from the machine's memory, scratch space inside the output
@@ -55,7 +55,7 @@ def test_local_cluster_matches_serial_with_failures(tmp_path: Path) -> None:
     )
     assert (distributed.n_done, distributed.n_failed) == (4, 4)
     assert [_physics(r) for r in distributed.records] == [_physics(r) for r in serial.records]
-    # The distributed records come from worker processes configured as the issue asks.
+    # The distributed records come from worker processes with one thread, a memory limit and scratch space.
     ran = [r for r in distributed.records if r["status"] == "done"]
     facts = [r["result"]["execution"] for r in ran]
     assert all(r["worker"]["pid"] != os.getpid() for r in distributed.records)

@@ -1,8 +1,8 @@
-"""A sweep on a scheduler and a worker started as separate processes on loopback (issue 10).
+"""A sweep on a scheduler and a worker started as separate processes on loopback.
 
 ``dask scheduler --host 127.0.0.1 --port P --no-dashboard`` and ``dask worker tcp://127.0.0.1:P
 --nworkers 1 --nthreads 1`` run with PYTHONPATH set to src and tests: the scheduler, not only the
-worker, must import the task's module (notes: rerun-and-ecosystem.md §6a). ``foilfsi sweep --scheduler``
+worker, must import the task's module (it deserialises the task graph). ``foilfsi sweep --scheduler``
 then runs the cases there; a case function the cluster cannot import is refused with one line.
 """
 
