@@ -35,7 +35,7 @@ def section(case):
 
 def test_reference_load_bends_the_foil_up_and_twists_it_nose_up(case, section) -> None:
     """`reference` (weight + buoyancy): the foil is lighter than the water it displaces, so it bends
-    up; its -30 deg lay-up (S45 > 0, DEVELOPERS.md) twists it nose-up although buoyancy, acting
+    up; its -30 deg lay-up (S45 > 0, docs/conventions.md) twists it nose-up although buoyancy, acting
     behind the shear centre, alone would twist it nose-down: with K45 = 0 the twist is smaller.
     The lumped net force equals the case's thin-wall bookkeeping (hydrofoil.net_upward_force) to 1 %
     (the thin-wall skin area errs by about t/R; the section mesh gives the FE mass).
@@ -96,7 +96,7 @@ def test_bend_twist_ratio_equals_the_coupled_closed_form(case, section) -> None:
 
 
 def test_cli_structure_1d_record(case, section, capsys, tmp_path, monkeypatch) -> None:
-    """`foilfsi structure --model 1d --load ... --json` prints the keys of interfaces.md, the extras
+    """`foilfsi structure --model 1d --load ... --json` prints the keys of docs/cli.md, the extras
     (K45 factor, bend-twist ratio, section time apart) and writes the VTU; the text form prints the
     bend-twist ratio. The section analysis is reused from the fixture (monkeypatched) to keep the
     test fast; the record's numbers must equal the direct API's (same code path; 1e-9: the command
