@@ -41,7 +41,9 @@ DRIVER = textwrap.dedent(
 
 
 def _records(out: Path) -> dict[str, bytes]:
-    return {path.name: path.read_bytes() for path in (out / "cases").glob("*.json")} if (out / "cases").is_dir() else {}
+    """The stored case records (a writer's temporary file, ``.NAME.json.XXXX.part.json``, is not one)."""
+    folder = out / "cases"
+    return {p.name: p.read_bytes() for p in folder.glob("*.json") if not p.name.startswith(".")} if folder.is_dir() else {}
 
 
 def _wait_for(out: Path, count: int, deadline: float) -> dict[str, bytes]:
