@@ -70,7 +70,7 @@ def test_flow_bad_input_exits_2_with_one_line(coarse_case_file, capsys):
     assert main(["flow", "--no-free-surface", "--free-surface", "rigid-lid"]) == 2
 
 
-def test_convergence_bem_writes_json_and_png(coarse_case_file, tmp_path, capsys):
+def test_convergence_bem_writes_json_and_png(coarse_case_file, tmp_path, capsys, headless_viewer):
     out = tmp_path / "study"
     assert main(["convergence", "bem", "--case", coarse_case_file, "--out", str(out), "--json"]) == 0
     record = json.loads(capsys.readouterr().out)
@@ -91,3 +91,6 @@ def test_convergence_bem_writes_json_and_png(coarse_case_file, tmp_path, capsys)
         "h = 1/sqrt(foil side panels) (x 1e-5)",
     )
     assert "| 24 x 6 |" in summary  # the finest level's foil panels in the levels table
+    from conftest import assert_opens_in_the_viewer
+
+    assert_opens_in_the_viewer(headless_viewer, out / "bem_convergence.rrd")

@@ -16,7 +16,7 @@ from convergence_recordings import check_convergence_recording
 from coupling.studies.gci import grid_convergence
 
 
-def test_convergence_command_writes_json_and_png(tmp_path):
+def test_convergence_command_writes_json_and_png(tmp_path, headless_viewer):
     text = (resources.files("hydrofoil") / "cases" / "ifremer-naca0015.toml").read_text(encoding="utf-8")
     text += (
         "\n[mesh.fem3d.coarse]\nchordwise_nodes = 9\nspan_layers = 8\nthickness_elements = 1\n"
@@ -62,3 +62,6 @@ def test_convergence_command_writes_json_and_png(tmp_path):
         },
         "element size (µm)",
     )
+    from conftest import assert_opens_in_the_viewer
+
+    assert_opens_in_the_viewer(headless_viewer, out / "fem3d_convergence.rrd")

@@ -150,7 +150,7 @@ def test_blueprint_properties_and_summary(fsi_recording) -> None:
 
     reader = RrdReader(path)
     (entry,) = reader.recordings()
-    assert (entry.application_id, entry.recording_id) == ("foilfsi", "fsi-3d")
+    assert (entry.application_id, entry.recording_id) == ("foilfsi-fsi", "fsi-3d")
     assert len(reader.blueprints()) == 1
     views = record.read_blueprint_views(path)
     assert views["Deformed foil"] == ("3D", "/fsi/structure")
@@ -172,7 +172,10 @@ def test_rrd_verify(fsi_recording, rrd_verify) -> None:
 def test_interrupted_recording_leaves_no_file(tmp_path: Path) -> None:
     """A block that raises (here KeyboardInterrupt) leaves neither the target nor a temporary file."""
     target = tmp_path / "run.rrd"
-    with pytest.raises(KeyboardInterrupt), record.open_recording(target, "interrupted") as stream:
+    with (
+        pytest.raises(KeyboardInterrupt),
+        record.open_recording(target, "interrupted", record.RecordingKind.FSI) as stream,
+    ):
         record.log_markdown(stream, "/summary", "half done")
         raise KeyboardInterrupt
     assert list(tmp_path.iterdir()) == []

@@ -69,7 +69,7 @@ def test_section_text_output_names_the_twist_direction(capsys) -> None:
 
 
 @pytest.mark.parametrize("command", [["section", "--convergence"], ["convergence", "section"]])
-def test_convergence_study_writes_json_and_png(command: list[str], capsys, tmp_path) -> None:
+def test_convergence_study_writes_json_and_png(command: list[str], capsys, tmp_path, headless_viewer) -> None:
     """Four levels, every K term and the shear centre per level, observed order and GCI, plot and JSON.
 
     A coarser base mesh (4 mm skin elements, levels 16 ... 2 mm) keeps the test short; the default
@@ -105,6 +105,9 @@ def test_convergence_study_writes_json_and_png(command: list[str], capsys, tmp_p
     )
     left_out = [name for name, quantity in quantities.items() if not quantity["significant"]]
     assert left_out and all(name in summary.split("Not plotted")[1] for name in left_out)
+    from conftest import assert_opens_in_the_viewer
+
+    assert_opens_in_the_viewer(headless_viewer, tmp_path / "section_convergence.rrd")
 
 
 def test_section_bad_case_exits_2(capsys, tmp_path) -> None:

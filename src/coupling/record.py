@@ -36,6 +36,7 @@ Lower-level functions (`open_recording`, `log_*`, blueprints) are used by the co
 
 from __future__ import annotations
 
+import enum
 import math
 import os
 import re
@@ -61,6 +62,7 @@ __all__ = [
     "QuantityDifferences",
     "QuantityGroup",
     "RecordingFile",
+    "RecordingKind",
     "colliding_names",
     "colormap",
     "column_name",
@@ -93,6 +95,9 @@ __all__ = [
     "viewer_available",
 ]
 
+# The viewer keeps one blueprint per application id and prefers it over a file's own default layout:
+# each kind of recording gets its own id, so that a compare recording opened after a suite recording
+# (or after last week's) shows its own views. ``foilfsi-<kind>``, e.g. foilfsi-compare.
 APPLICATION_ID = "foilfsi"
 ITERATION = "iteration"
 # One colour per model everywhere (figures, series, bars): 1D orange, 3D blue, experiment black.
@@ -125,6 +130,15 @@ _VIRIDIS = np.array(
 # --- files and streams ---------------------------------------------------------------------------
 
 
+class RecordingKind(enum.Enum):
+    """What a recording shows: one application id (and so one remembered viewer layout) per kind."""
+
+    COMPARE = "compare"
+    SUITE = "suite"
+    FSI = "fsi"
+    CONVERGENCE = "convergence"
+
+
 @dataclass(frozen=True)
 class RecordingFile:
     """Where a recording went.
@@ -145,6 +159,7 @@ class RecordingFile:
 def open_recording(
     path: str | Path,
     recording_id: str,
+    kind: RecordingKind,
     *,
     blueprint: Any = None,
     name: str | None = None,
@@ -160,6 +175,8 @@ def open_recording(
         the block raises (including KeyboardInterrupt).
     recording_id
         The recording id (shown by ``RrdReader(path).recordings()``), e.g. the case name.
+    kind
+        What the recording shows; its application id is ``foilfsi-<kind>`` (`APPLICATION_ID`).
     blueprint
         A `rerun.blueprint.Blueprint` stored in the file as its default layout.
     name
@@ -175,7 +192,7 @@ def open_recording(
     import rerun as rr
 
     target = Path(path)
-    stream = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
+    stream = rr.RecordingStream(f"{APPLICATION_ID}-{kind.value}", recording_id=recording_id)
     if not stream.is_enabled():  # RERUN=off disables every stream: log nowhere, write nothing
         try:
             yield stream
@@ -630,7 +647,12 @@ def record_fsi(
     history = list(_get(record, "history", []) or [])
     outcome: list[RecordingFile] = []
     with open_recording(
-        path, recording_id or f"fsi-{model}", blueprint=fsi_blueprint(), name=f"FSI {model}", result=outcome
+        path,
+        recording_id or f"fsi-{model}",
+        RecordingKind.FSI,
+        blueprint=fsi_blueprint(),
+        name=f"FSI {model}",
+        result=outcome,
     ) as stream:
         log_world(stream)
         if properties:
@@ -1110,7 +1132,12 @@ def record_convergence(
     blueprint = convergence_blueprint(plots, layout.size_timeline, int(times.max()))
     outcome: list[RecordingFile] = []
     with open_recording(
-        path, recording_id or f"convergence-{study}", blueprint=blueprint, name=layout.title, result=outcome
+        path,
+        recording_id or f"convergence-{study}",
+        RecordingKind.CONVERGENCE,
+        blueprint=blueprint,
+        name=layout.title,
+        result=outcome,
     ) as stream:
         if properties:
             log_properties(stream, properties)

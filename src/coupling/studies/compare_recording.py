@@ -210,6 +210,7 @@ def write_compare_recording(
     with record.open_recording(
         path,
         f"compare-{data['case']['name']}",
+        record.RecordingKind.COMPARE,
         blueprint=compare_blueprint(loads, featured),
         name=f"1D vs 3D: {data['case']['name']}",
         result=outcome_file,

@@ -68,7 +68,12 @@ def write_suite_recording(
     cases = list(data["cases"])
     outcome_file: list[record.RecordingFile] = []
     with record.open_recording(
-        path, "compare-suite", blueprint=suite_blueprint(cases), name="3D-vs-1D suite", result=outcome_file
+        path,
+        "compare-suite",
+        record.RecordingKind.SUITE,
+        blueprint=suite_blueprint(cases),
+        name="3D-vs-1D suite",
+        result=outcome_file,
     ) as stream:
         record.log_world(stream)
         record.log_properties(stream, {"versions": data["versions"], "suite": {"cases": cases, "quick": data["quick"]}})
