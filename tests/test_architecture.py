@@ -27,6 +27,8 @@ HYDROFOIL_THIRD_PARTY = {"numpy", "scipy"}
 # optional sparse direct solvers of hydrofoil.sparse_solvers (shared by fem3d and the section's prism),
 # each imported inside a function and only when it is chosen: SuperLU (scipy) always works
 HYDROFOIL_OPTIONAL_SOLVERS = {"pypardiso", "sksparse", "sksparse_minimal"}
+# hydrofoil.machine reads the physical memory with os.sysconf; psutil only where that does not exist
+HYDROFOIL_OPTIONAL_MACHINE = {"psutil"}
 
 
 def _imported_top_levels(path: Path) -> set[str]:
@@ -59,6 +61,8 @@ def test_hydrofoil_uses_numpy_and_scipy_only() -> None:
         extra = _imported_top_levels(path) - stdlib - HYDROFOIL_THIRD_PARTY - {"hydrofoil", "__future__"}
         if path.name == "sparse_solvers.py":
             extra -= HYDROFOIL_OPTIONAL_SOLVERS
+        if path.name == "machine.py":
+            extra -= HYDROFOIL_OPTIONAL_MACHINE
         if extra:
             offenders.append(f"{path.relative_to(ROOT)} imports {sorted(extra)}")
     assert not offenders, "\n".join(offenders)

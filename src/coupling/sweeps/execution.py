@@ -56,6 +56,7 @@ from coupling.sweeps.storage import (
 )
 from hydrofoil.errors import ConvergenceError, InputError
 from hydrofoil.files import ensure_writable_directory, to_jsonable, write_json_atomically
+from hydrofoil.machine import usable_memory_bytes
 
 __all__ = [
     "DASK_INSTALL_HINT",
@@ -165,29 +166,6 @@ def usable_cores() -> int:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # not on Linux
         return max(1, os.cpu_count() or 1)
-
-
-def _cgroup_memory_limit() -> int | None:
-    for path in ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"):
-        try:
-            text = Path(path).read_text().strip()
-        except OSError:
-            continue
-        if text.isdigit():
-            return int(text)
-    return None
-
-
-def usable_memory_bytes() -> int:
-    """Physical memory of the machine (psutil, else sysconf), capped by a cgroup limit, bytes."""
-    try:
-        import psutil
-
-        total = int(psutil.virtual_memory().total)
-    except ImportError:
-        total = int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
-    limit = _cgroup_memory_limit()
-    return min(total, limit) if limit else total
 
 
 def worker_memory_limit(workers: int) -> int:
