@@ -18,7 +18,14 @@ from pathlib import Path
 
 from hydrofoil.errors import InputError
 
-__all__ = ["SAFE_MEMORY_FRACTION", "SizeEstimate", "check_fits", "format_bytes", "usable_memory_bytes"]
+__all__ = [
+    "SAFE_MEMORY_FRACTION",
+    "SizeEstimate",
+    "check_fits",
+    "format_bytes",
+    "format_count",
+    "usable_memory_bytes",
+]
 
 #: share of the machine's memory one run may plan to use; the rest is for the interpreter, the
 #: libraries, the operating system and the estimates' own error (they are calibrated to ~15 %)
@@ -61,6 +68,15 @@ def format_bytes(value: float) -> str:
         if abs(value) >= size:
             return f"{value / size:.3g} {unit}"
     return f"{value:.0f} B"
+
+
+def format_count(value: float) -> str:
+    """An estimated count to three significant digits, with thousands separators: ``85,900,000``."""
+    value = round(float(value))
+    if abs(value) < 1000:
+        return f"{value:,}"
+    digits = len(str(abs(value))) - 3
+    return f"{round(value, -digits):,}"
 
 
 @dataclass(frozen=True)
@@ -128,6 +144,7 @@ def check_fits(
         Naming the fields of the model that exceeds its limit, or of the models that need the most
         memory, with the estimate, the machine's memory and the accepted share.
     """
+    available = usable_memory_bytes() if available_bytes is None else int(available_bytes)
     for estimate in estimates:
         if estimate.count_limit is not None and estimate.count > estimate.count_limit:
             reason = f" ({estimate.limit_reason})" if estimate.limit_reason else ""
@@ -135,9 +152,9 @@ def check_fits(
             raise InputError(
                 estimate.field,
                 f"{estimate.model} would have {estimate.size}, more than the {estimate.count_limit:,} accepted"
-                f"{reason}{advice}",
+                f"{reason}, and need about {format_bytes(estimate.memory_bytes)} of memory ({where} has "
+                f"{format_bytes(available)}){advice}",
             )
-    available = usable_memory_bytes() if available_bytes is None else int(available_bytes)
     total = sum(estimate.memory_bytes for estimate in estimates)
     if total <= fraction * available:
         return

@@ -57,7 +57,7 @@ from hydrofoil.geometry import polygon_properties
 from hydrofoil.laminates import AngleReference, local_ply_angles
 from hydrofoil.settings import SectionMeshSettings
 
-__all__ = ["CORE_AXES", "mesh_section"]
+__all__ = ["CORE_AXES", "SectionMeshEstimate", "estimate_section_mesh", "mesh_section"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -67,6 +67,12 @@ CORE_AXES = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
 
 _CORNER_TURNING_RAD = math.radians(20.0)
 _MITRE_CLEARANCE = 1.5
+#: area of a triangle (equilateral) and of a quadrilateral (two of them) of edge h, in units of h^2
+_TRIANGLE_AREA, _QUADRILATERAL_AREA = math.sqrt(3.0) / 4.0, math.sqrt(3.0) / 2.0
+#: gmsh's core meshes have this many more elements than the size field's area predicts (its edges come
+#: out shorter than the target): measured 1.08 to 1.30 on the default foil at chords 0.25 to 2 m and
+#: refinement factors 0.25 to 2, quadrilaterals and triangles (`estimate_section_mesh`)
+_GMSH_ELEMENT_EXCESS = 1.15
 
 
 # --- contour resampling ----------------------------------------------------------------------------
@@ -480,6 +486,89 @@ def _skin_too_thick(section: Section, where: FloatArray, what: str) -> InputErro
         f"(x, z) = ({where[0]:.5g}, {where[1]:.5g}) m: {what}; use a thinner laminate there or a larger "
         f"section{hint}",
     )
+
+
+# --- size estimate (before meshing) ----------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SectionMeshEstimate:
+    """Element and node counts of `mesh_section`, estimated without meshing (`estimate_section_mesh`).
+
+    Attributes
+    ----------
+    stations
+        Stations along the contour (exact: rule 1 of the module docstring, before the corner rules).
+    skin_elements
+        Stations x skin sub-layers (exact up to the corner rules).
+    core_elements
+        Estimated core elements (quadrilaterals, or triangles when ``core_quadrilaterals`` is false).
+    nodes
+        Estimated nodes.
+    """
+
+    stations: int
+    skin_elements: int
+    core_elements: int
+    nodes: int
+
+    @property
+    def elements(self) -> int:
+        """Skin and core elements."""
+        return self.skin_elements + self.core_elements
+
+
+def estimate_section_mesh(section: Section, settings: SectionMeshSettings | None = None) -> SectionMeshEstimate:
+    """Element and node counts of the section's mesh, in milliseconds and whatever the section's size.
+
+    The stations are computed exactly (rule 1, on the contour alone); the skin has one element per
+    station and sub-layer. The core's element count is the integral of 1 / (a h(d)^2) over the core
+    (a = the element area in units of h^2: sqrt(3)/4 for a triangle, twice that for a quadrilateral),
+    with the size h(d) growing as gmsh's "Extend" field does, linearly from the mean station spacing on
+    the skin's inner boundary to ``core_element_size`` at the field's ``DistMax``, and the core
+    described by its level sets: at distance d from the boundary their length is L(d) = P (1 - d / d*),
+    P the inner perimeter and d* = 2 A / P, so that they sweep the core area A exactly. Against gmsh on
+    the default foil (chords 0.25 to 2 m, refinement factors 0.25 to 2, quadrilaterals and triangles)
+    the core counts are within -12 % to +7 % (the element counts -7 % to +6 %, the nodes 0 to +9 %) after
+    the measured excess `_GMSH_ELEMENT_EXCESS`.
+
+    Parameters
+    ----------
+    section
+        The section (contour, skin, core).
+    settings
+        Mesh settings (default `SectionMeshSettings()`).
+    """
+    settings = settings or SectionMeshSettings()
+    contour = section.contour
+    arcs, _ = _station_arcs(contour, settings)
+    stations = len(arcs)
+    layers = _layers(section, settings.elements_per_ply)
+    sublayers = len(layers.fractions) - 1 if section.skin is not None else 0
+    skin_elements = stations * sublayers
+    nodes = stations * (sublayers + 1)
+    core_elements = 0
+    if section.core is not None:
+        perimeter = contour.perimeter
+        area = max(contour.area - perimeter * layers.depth, 0.0)
+        boundary_size = perimeter / stations
+        smallest = float(np.min(np.diff(np.concatenate([arcs, [perimeter]]))))
+        size = settings.core_element_size
+        reach = max(size - smallest, 0.0) / settings.core_growth  # gmsh's DistMax (`_mesh_polygon`)
+        extent = 2.0 * area / perimeter  # d*
+        distance = np.linspace(0.0, extent, 2001)
+        if size > boundary_size:
+            ramp = np.minimum(distance / reach, 1.0) if reach > 0.0 else np.ones_like(distance)
+            local = boundary_size + (size - boundary_size) * ramp
+        else:
+            local = np.full_like(distance, size)
+        density = perimeter * (1.0 - distance / extent) / local**2
+        element_area = _QUADRILATERAL_AREA if settings.core_quadrilaterals else _TRIANGLE_AREA
+        integral = float(np.sum(0.5 * (density[1:] + density[:-1]) * np.diff(distance)))
+        core_elements = math.ceil(_GMSH_ELEMENT_EXCESS * integral / element_area)
+        # interior nodes: one per quadrilateral, one per two triangles (Euler's formula)
+        nodes += core_elements if settings.core_quadrilaterals else core_elements // 2
+    return SectionMeshEstimate(stations, skin_elements, core_elements, nodes)
 
 
 # --- the mesher ---------------------------------------------------------------------------------------
