@@ -24,8 +24,22 @@ from fem3d.loads import (
     surface_mass_load,
     surface_pressure_load,
 )
-from fem3d.mesh import FoilMesh, foil_mesh, span_layer_positions, tetrahedron_volumes
-from fem3d.model import DofLayout, FoilModel, FoilResponse, build_foil_model, reference_condition
+from fem3d.mesh import (
+    FoilMesh,
+    FoilMeshEstimate,
+    estimate_foil_mesh,
+    foil_mesh,
+    span_layer_positions,
+    tetrahedron_volumes,
+)
+from fem3d.model import (
+    DofLayout,
+    FoilModel,
+    FoilResponse,
+    build_foil_model,
+    estimate_foil_model,
+    reference_condition,
+)
 from fem3d.output import ply_strains, skin_strains, write_vtu
 from fem3d.skin import SkinSurface, membrane_stiffness, skin_frames, skin_stiffness_matrices, skin_surface
 from fem3d.solvers import Factorization, available_solvers, factorize, resolved_solver
@@ -38,6 +52,7 @@ __all__ = [
     "Factorization",
     "FoamSpace",
     "FoilMesh",
+    "FoilMeshEstimate",
     "FoilModel",
     "FoilResponse",
     "SectionMotion",
@@ -48,6 +63,8 @@ __all__ = [
     "closest_points_on_triangles",
     "contour_weights",
     "core_stiffness",
+    "estimate_foil_mesh",
+    "estimate_foil_model",
     "factorize",
     "fit_section_motion",
     "foam_body_force",

@@ -24,12 +24,25 @@ from numpy.typing import NDArray
 
 from hydrofoil import Case, Fem3dMeshSizes, InputError, MeshLevel
 
-__all__ = ["FoilMesh", "face_keys", "foil_mesh", "oriented_faces", "span_layer_positions", "tetrahedron_volumes"]
+__all__ = [
+    "FoilMesh",
+    "FoilMeshEstimate",
+    "estimate_foil_mesh",
+    "face_keys",
+    "foil_mesh",
+    "oriented_faces",
+    "span_layer_positions",
+    "tetrahedron_volumes",
+]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 _TET_FACES = np.array([[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]])  # outward for a positive tetrahedron
+#: interior nodes of gmsh's section mesh per A / h^2 (A the section area, h the smaller of the mean
+#: boundary spacing and the size limit): 1 / 1.2, fitted on the default foil's coarse to 1.5 x fine
+#: levels (1 / 1.5, 1 / 1.24, 1 / 1.20, 1 / 1.16); an equilateral mesh of edge h would have 1 / 0.87
+_SECTION_NODES_PER_AREA = 1.0 / 1.2
 
 
 @dataclass(frozen=True)
@@ -168,6 +181,71 @@ def span_layer_positions(span: float, station_y: float, n_layers: int, grading: 
     k = int(np.argmin(np.abs(y[1:-1] - station_y))) + 1
     y[k] = station_y
     return y
+
+
+@dataclass(frozen=True)
+class FoilMeshEstimate:
+    """Counts of `foil_mesh`, estimated without meshing (`estimate_foil_mesh`).
+
+    Attributes
+    ----------
+    section_nodes, section_boundary_nodes, section_triangles
+        The section's triangulation (swept along the span).
+    span_layers
+        Element layers along the span.
+    nodes, tetrahedra, edges
+        The swept mesh: one node layer per span station, three tetrahedra per prism, and the edges of
+        the layers, of the span direction and of the prisms' lateral diagonals.
+    skin_points
+        Nodes of the wetted surface (lateral surface and tip face).
+    skin_edges
+        Edges on the wetted surface.
+    """
+
+    section_nodes: int
+    section_boundary_nodes: int
+    section_triangles: int
+    span_layers: int
+    nodes: int
+    tetrahedra: int
+    edges: int
+    skin_points: int
+    skin_edges: int
+
+
+def estimate_foil_mesh(case: Case, sizes: Fem3dMeshSizes) -> FoilMeshEstimate:
+    """The counts of the swept mesh of ``sizes``, in microseconds whatever the sizes.
+
+    The section's boundary carries ``chordwise_nodes`` on each surface (exact); its interior nodes are
+    ``_SECTION_NODES_PER_AREA`` A / h^2 with A the section area and h the smaller of the mean boundary
+    spacing and max_thickness / thickness_elements (gmsh extends the boundary sizes inward, up to that
+    limit); Euler's formula gives the triangles (2 n - n_boundary - 2) and edges (n + triangles - 1).
+    The sweep is exact from there. On the default foil's three levels and a level 1.5 times finer the
+    nodes are within -4 % to +8 % of gmsh's, the tetrahedra within -5 % to +13 % (coarse level).
+    """
+    foil = case.foil
+    profile = case.profile(0.0, 200)
+    closed = foil.section.closed_trailing_edge
+    boundary = 2 * sizes.chordwise_nodes - (2 if closed else 1)
+    limit = foil.section.thickness * foil.chord / sizes.thickness_elements
+    spacing = min(limit, profile.perimeter / boundary)
+    interior = math.ceil(_SECTION_NODES_PER_AREA * profile.area / spacing**2)
+    section_nodes = boundary + interior
+    triangles = 2 * section_nodes - boundary - 2
+    section_edges = section_nodes + triangles - 1
+    layers = sizes.span_layers
+    edges = (layers + 1) * section_edges + layers * section_nodes + layers * section_edges
+    return FoilMeshEstimate(
+        section_nodes=section_nodes,
+        section_boundary_nodes=boundary,
+        section_triangles=triangles,
+        span_layers=layers,
+        nodes=(layers + 1) * section_nodes,
+        tetrahedra=3 * triangles * layers,
+        edges=edges,
+        skin_points=boundary * (layers + 1) + interior,
+        skin_edges=boundary * (layers + 1) + 2 * boundary * layers + section_edges,
+    )
 
 
 def _section_curves(case: Case, gmsh_geo, n_points: int) -> tuple[list[int], int]:

@@ -39,7 +39,7 @@ from fem3d.loads import (
     surface_mass_load,
     surface_pressure_load,
 )
-from fem3d.mesh import FoilMesh, foil_mesh
+from fem3d.mesh import FoilMesh, estimate_foil_mesh, foil_mesh
 from fem3d.skin import SkinSurface, foam_density_correction, membrane_stiffness, skin_stiffness_matrices, skin_surface
 from fem3d.solvers import Factorization, factorize
 from fem3d.station import SectionMotion, contour_weights, fit_section_motion
@@ -56,11 +56,26 @@ from hydrofoil import (
     SolidElement,
     SparseSolver,
 )
+from hydrofoil.machine import SizeEstimate, format_count
 
-__all__ = ["DofLayout", "FoilModel", "FoilResponse", "build_foil_model", "reference_condition"]
+__all__ = ["DofLayout", "FoilModel", "FoilResponse", "build_foil_model", "estimate_foil_model", "reference_condition"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
+
+# Memory of `build_foil_model` (`estimate_foil_model`), calibrated on the default foil with TET10 foam,
+# shell skin and PARDISO at the coarse, medium and fine levels and one 1.5 times finer (12,291 to
+# 390,231 DOFs; peak resident memory above the interpreter's: 159 MB, 470 MB, 1.67 GB, 6.29 GB):
+# * assembly: the COO triplets of the element matrices and their CSR copies, 48 to 50 kB per TET10
+#   (900 entries), so 56 bytes per element-matrix entry;
+# * factorisation: 105 bytes per stiffness nonzero (the assembled, tied and clamped matrices kept,
+#   and the solver's copy) plus the factor, 110 bytes x DOFs^(4/3): the fill of nested dissection on a
+#   3D mesh grows as n^(4/3) (George 1973; Lipton, Rose and Tarjan 1979). Both fit the two finest
+#   levels to 2 %; the stiffness has 83 to 85 nonzeros per DOF, 0.376 per element-matrix entry.
+_ASSEMBLY_BYTES_PER_ENTRY = 56.0
+_HELD_BYTES_PER_NONZERO = 105.0
+_FILL_BYTES = 110.0
+_NONZEROS_PER_ENTRY = 0.376
 
 
 @dataclass(frozen=True)
@@ -444,6 +459,49 @@ def _check_clamp(points: FloatArray) -> None:
     singular = np.linalg.svd(centered, compute_uv=False)
     if singular[1] <= 1e-9 * max(singular[0], 1e-300):
         raise InputError("clamp", "the clamped nodes are collinear: the foil could rotate about that line")
+
+
+def estimate_foil_model(
+    case: Case,
+    level: MeshLevel | None = None,
+    *,
+    element: SolidElement | None = None,
+    skin_model: SkinModel | None = None,
+) -> SizeEstimate:
+    """Tetrahedra, DOFs and peak memory of `build_foil_model` at a level, estimated without meshing.
+
+    The counts come from `estimate_foil_mesh`; the DOFs are the foam's translations (nodes, and edges
+    for TET10) and the shell rotations of the skin points, less the TET10 mid-edge DOFs tied to the skin
+    and the clamped root; the memory is the larger of the assembly and the factorisation stages (the
+    calibration is in the comment above `_ASSEMBLY_BYTES_PER_ENTRY`).
+    """
+    settings = case.fem3d
+    level = settings.level if level is None else level
+    element = settings.element if element is None else element
+    skin_model = settings.skin_model if skin_model is None else skin_model
+    sizes = settings.sizes(level)
+    counts = estimate_foil_mesh(case, sizes)
+    quadratic = element is SolidElement.TET10
+    scalar = counts.nodes + (counts.edges if quadratic else 0)
+    root = counts.section_nodes + ((counts.section_nodes + counts.section_triangles - 1) if quadratic else 0)
+    tied = counts.skin_edges if quadratic else 0
+    rotations = counts.skin_points if skin_model is SkinModel.SHELL else 0
+    dofs = 3 * (scalar - tied - root + rotations)
+    element_entries = (3 * (10 if quadratic else 4)) ** 2
+    entries = element_entries * counts.tetrahedra
+    assembly = _ASSEMBLY_BYTES_PER_ENTRY * entries
+    factorisation = _HELD_BYTES_PER_NONZERO * _NONZEROS_PER_ENTRY * entries + _FILL_BYTES * float(dofs) ** (4.0 / 3.0)
+    return SizeEstimate(
+        model=f"the 3D model at level '{level.value}'",
+        fields=(f"mesh.fem3d.{level.value}",),
+        size=(
+            f"about {format_count(counts.tetrahedra)} tetrahedra and {format_count(dofs)} DOFs (chordwise_nodes = "
+            f"{sizes.chordwise_nodes}, span_layers = {sizes.span_layers}, thickness_elements = "
+            f"{sizes.thickness_elements})"
+        ),
+        memory_bytes=max(assembly, factorisation),
+        advice="use fewer nodes, layers or thickness elements at that level, or a coarser level (--mesh)",
+    )
 
 
 def build_foil_model(

@@ -64,7 +64,7 @@ def usable_memory_bytes() -> int:
 
 def format_bytes(value: float) -> str:
     """``23.5 GiB``, ``512 MiB``: binary units, three significant digits."""
-    for unit, size in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20), ("KiB", 2**10)):
+    for unit, size in (("EiB", 2**60), ("PiB", 2**50), ("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20), ("KiB", 2**10)):
         if abs(value) >= size:
             return f"{value / size:.3g} {unit}"
     return f"{value:.0f} B"
