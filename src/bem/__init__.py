@@ -35,7 +35,14 @@ from bem.meshes import (
 )
 from bem.problem import FlowProblem, bent_and_twisted_vertices, default_condition, problem_from_case
 from bem.results import FlowResult, SolveInfo
-from bem.solver import FlowSolver, FreeSurfaceInfluence, free_surface_influence, prepare, solve
+from bem.solver import (
+    FlowSolver,
+    FreeSurfaceInfluence,
+    estimate_flow_problem,
+    free_surface_influence,
+    prepare,
+    solve,
+)
 
 __all__ = [
     "FlowProblem",
@@ -52,6 +59,7 @@ __all__ = [
     "bent_and_twisted_vertices",
     "check_wave_resolution",
     "default_condition",
+    "estimate_flow_problem",
     "foil_mesh",
     "free_surface_grid",
     "free_surface_influence",

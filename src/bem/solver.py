@@ -49,9 +49,18 @@ from bem.meshes import FreeSurfaceGrid, PanelMesh, wake_mesh
 from bem.problem import FlowProblem, check_below_free_surface
 from bem.results import FlowResult, SolveInfo, assemble_result
 from hydrofoil.errors import ConvergenceError, InputError
-from hydrofoil.settings import FactorisationPrecision, FreeSurfaceModel, KernelBackend, KuttaCondition
+from hydrofoil.machine import SizeEstimate
+from hydrofoil.settings import BemSettings, FactorisationPrecision, FreeSurfaceModel, KernelBackend, KuttaCondition
 
-__all__ = ["FlowSolver", "FreeSurfaceInfluence", "free_surface_influence", "kernel_functions", "prepare", "solve"]
+__all__ = [
+    "FlowSolver",
+    "FreeSurfaceInfluence",
+    "estimate_flow_problem",
+    "free_surface_influence",
+    "kernel_functions",
+    "prepare",
+    "solve",
+]
 
 FloatArray = NDArray[np.float64]
 FOUR_PI = 4.0 * math.pi
@@ -854,6 +863,59 @@ def _flexible_gmres(product, preconditioner, right, start, target, limit):
         residual = right - product(solution)
         norm = float(np.linalg.norm(residual))
     return solution, iterations, norm <= target
+
+
+def estimate_flow_problem(
+    case, free_surface: FreeSurfaceModel | None = None, settings: BemSettings | None = None
+) -> SizeEstimate:
+    """Panels, unknowns and peak memory of a `FlowSolver` on the case's meshes, estimated before meshing.
+
+    The unknowns are the foil's doublets (``chordwise_panels`` x ``spanwise_panels`` side panels and
+    two caps of ``chordwise_panels / 2``, `bem.meshes.foil_mesh`) and the free-surface sources
+    (``streamwise_panels`` x ``spanwise_panels`` of ``[mesh.free_surface]`` for the models with panels);
+    the wake is not an unknown. The solver holds N x N dense arrays: the matrix (float64) and, while
+    LAPACK factorises it, its LU: a float32 copy and the Fortran-ordered float32 copy ``getrf`` works
+    on (one float64 copy for float64 precision), 16 N^2 bytes in all (the image models' mirrored
+    doublet block, 8 n_body^2, exists only during the assembly, before the LU). Besides these: the
+    free-surface panels' influence on themselves (8 n_fs^2) and on the foil's rows (8 n_fs n_body),
+    and the wake columns (8 N n_strips, twice).
+
+    Calibrated with ``foilfsi flow`` (peak resident memory above the interpreter's 189 MiB): Neumann-
+    Kelvin with N = 6,420, 8,920 and 13,920 gives 839, 1,507 and 3,411 MiB against 821, 1,481 and
+    3,372 MiB estimated; the rigid lid with N = 10,000 gives 1,545 against 1,526 MiB.
+
+    Parameters
+    ----------
+    case
+        A `hydrofoil.Case`.
+    free_surface
+        Overrides the settings' free-surface model.
+    settings
+        Overrides ``case.bem``.
+    """
+    settings = case.bem if settings is None else settings
+    model = settings.free_surface if free_surface is None else free_surface
+    chordwise, spanwise = settings.chordwise_panels, settings.spanwise_panels
+    n_body = chordwise * spanwise + chordwise  # side panels and two caps of chordwise / 2
+    surface = case.free_surface
+    n_fs = surface.streamwise_panels * surface.spanwise_panels if model.has_panels else 0
+    size = n_body + n_fs
+    memory = 8.0 * (2 * size**2 + n_fs**2 + n_fs * n_body + 2 * size * spanwise)
+    fields = []
+    if n_body >= 0.25 * size:
+        fields.append("mesh.bem")
+    if n_fs >= 0.25 * size:
+        fields.append("mesh.free_surface")
+    parts = f"{n_body:,} foil panels ({chordwise} x {spanwise} and the tip caps)"
+    if n_fs:
+        parts += f" + {n_fs:,} free-surface panels"
+    return SizeEstimate(
+        model="the panel system",
+        fields=tuple(fields),
+        size=f"{size:,} unknowns ({parts}): a dense {size:,} x {size:,} matrix and its LU factorisation",
+        memory_bytes=memory,
+        advice="use fewer panels (mesh.bem.chordwise_panels, spanwise_panels; mesh.free_surface)",
+    )
 
 
 def prepare(problem: FlowProblem, **options) -> FlowSolver:
