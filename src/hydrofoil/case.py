@@ -208,7 +208,8 @@ def _read_material(name: str, table: TableReader) -> OrthotropicMaterial:
     kind = table.string("type", choices=_MATERIAL_TYPES)
     modulus = {"minimum": 0.0, "maximum": 1.0e13, "exclusive_minimum": True, "unit": "Pa"}
     ratio = {"minimum": -1.0, "maximum": 10.0, "exclusive_minimum": True}
-    density = table.number("density_kg_m3", minimum=0.0, maximum=1.0e5, unit="kg/m^3")
+    # Every material has mass: the section's mass centre (and the beam's inertia) needs a mass > 0.
+    density = table.number("density_kg_m3", minimum=0.0, maximum=1.0e5, exclusive_minimum=True, unit="kg/m^3")
     material: OrthotropicMaterial
     try:
         if kind == "isotropic":
@@ -474,7 +475,7 @@ def load_case(source: str | Path | None = None) -> Case:
             f"no embedded case and no file named {text_source!r}; embedded cases: {', '.join(embedded_case_names())}",
         )
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark (some Windows editors) is not TOML
     except (OSError, UnicodeDecodeError) as error:
         raise InputError(f"case file {text_source}", f"cannot be read ({error})") from None
     return _parse_text(text, text_source)

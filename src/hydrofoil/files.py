@@ -18,7 +18,14 @@ import numpy as np
 
 from hydrofoil.errors import InputError
 
-__all__ = ["atomic_path", "ensure_writable_directory", "to_jsonable", "write_json_atomically", "write_text_atomically"]
+__all__ = [
+    "atomic_path",
+    "check_writable_file",
+    "ensure_writable_directory",
+    "to_jsonable",
+    "write_json_atomically",
+    "write_text_atomically",
+]
 
 
 def ensure_writable_directory(path: str | Path, field: str = "--out") -> Path:
@@ -30,6 +37,8 @@ def ensure_writable_directory(path: str | Path, field: str = "--out") -> Path:
         When the directory cannot be created or written.
     """
     folder = Path(path)
+    if folder.exists() and not folder.is_dir():
+        raise InputError(field, f"cannot write to directory {str(folder)!r}: a file of that name is in the way")
     try:
         folder.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=folder, prefix=".write-test-"):
@@ -37,6 +46,25 @@ def ensure_writable_directory(path: str | Path, field: str = "--out") -> Path:
     except OSError as error:
         raise InputError(field, f"cannot write to directory {str(folder)!r} ({error.strerror or error})") from None
     return folder
+
+
+def check_writable_file(path: str | Path, field: str) -> Path:
+    """Check, before the work that produces it, that a result file can be written at ``path``.
+
+    The file will be written atomically (`atomic_path`: a temporary file beside it, then a rename), so
+    what must hold is that ``path`` is not a directory and that its folder exists (it is created here,
+    as `atomic_path` would) and takes new files.
+
+    Raises
+    ------
+    InputError
+        Naming ``field`` when ``path`` is a directory or its folder cannot be created or written.
+    """
+    target = Path(path)
+    if not target.name or target.is_dir():
+        raise InputError(field, f"{str(path)!r} is a directory; expected the name of a file to write")
+    ensure_writable_directory(target.parent, field)
+    return target
 
 
 @contextmanager

@@ -13,7 +13,7 @@ from typing import Any
 
 from coupling.commands.common import add_case_argument, print_json
 
-__all__ = ["parse_alphas", "register", "run"]
+__all__ = ["ALPHA_RANGE_DEG", "MAX_ANGLES", "parse_alphas", "register", "run"]
 
 
 def register(subparsers: Any) -> None:
@@ -46,32 +46,31 @@ def register(subparsers: Any) -> None:
     parser.set_defaults(run=run)
 
 
+#: most FSI angles of one run: each is a coupled solve of both models (the default run has 9)
+MAX_ANGLES = 41
+ALPHA_RANGE_DEG = (-20.0, 20.0)
+
+
 def parse_alphas(text: str) -> tuple[float, ...]:
-    """``-4,0,4`` or ``-4:4:2`` -> angles (deg).
+    """``-4,0,4`` or ``-4:4:2`` -> angles (deg): `coupling.sweeps.definition.parse_values` within
+    ``ALPHA_RANGE_DEG`` and at most `MAX_ANGLES`.
 
     Raises
     ------
     InputError
-        Naming ``--alpha`` and the accepted forms.
+        Naming ``--alpha``: an empty or malformed list, a repeated or out-of-range angle, too many.
     """
-    import numpy as np
+    from coupling.sweeps.definition import parse_values
 
-    from hydrofoil.errors import InputError
-
-    forms = "expected a comma list (e.g. -4,0,4) or A:B:STEP (e.g. -4:4:2) of angles in [-20, 20] deg"
-    try:
-        if ":" in text:
-            start, stop, step = (float(part) for part in text.split(":"))
-            if step <= 0 or stop < start:
-                raise ValueError
-            values = np.arange(start, stop + 0.5 * step, step)
-        else:
-            values = np.array([float(part) for part in text.split(",") if part.strip()])
-    except ValueError:
-        raise InputError("--alpha", f"{forms}, got {text!r}") from None
-    if values.size == 0 or np.any(np.abs(values) > 20.0) or not np.all(np.isfinite(values)):
-        raise InputError("--alpha", f"{forms}, got {text!r}")
-    return tuple(float(round(v, 9)) for v in values)
+    return parse_values(
+        text,
+        "--alpha",
+        minimum=ALPHA_RANGE_DEG[0],
+        maximum=ALPHA_RANGE_DEG[1],
+        unit="deg",
+        max_count=MAX_ANGLES,
+        count_reason="each angle is a coupled solve of both models",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -81,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     from hydrofoil.files import ensure_writable_directory
 
     level = MeshLevel(args.mesh) if args.mesh else None
-    alphas = parse_alphas(args.alpha) if args.alpha else None
+    alphas = parse_alphas(args.alpha) if args.alpha is not None else None
     if args.suite:
         from coupling.studies import suite
 
@@ -90,6 +89,7 @@ def run(args: argparse.Namespace) -> int:
 
             raise InputError("--case", "the suite runs its own embedded cases; give --case without --suite")
         out = ensure_writable_directory(args.out or "compare-suite")
+        suite.prepare_output_folders(out)
         suite.clear_previous_outputs(out)
         with StageProgress(suite.stage_count(quick=args.quick), "compare --suite") as progress:
             data = suite.run_suite(
@@ -98,14 +98,20 @@ def run(args: argparse.Namespace) -> int:
         summary_text = suite.format_suite(data)
         recording = out / "suite.rrd"
     else:
+        from coupling.sizes import check_run
         from coupling.studies import compare
 
         case = load_case(args.case)
-        out = ensure_writable_directory(args.out or "compare")
-        compare.clear_previous_outputs(out)
         settings = compare.compare_settings(
             case, quick=args.quick, fem3d_level=level, alphas_3d=alphas, alphas_1d=alphas
         )
+        flow_case = compare.coarse_flow(case) if settings.coarse_flow else case
+        check_run(
+            case, beam=True, fem3d_levels=[settings.fem3d_level], flow=flow_case.bem.free_surface, flow_case=flow_case
+        )
+        out = ensure_writable_directory(args.out or "compare")
+        compare.prepare_output_folders(out)
+        compare.clear_previous_outputs(out)
         with StageProgress(compare.stage_count(settings), f"compare {case.name}") as progress:
             data = compare.run_compare(case, out, settings, progress=progress, record=not args.no_recording)
         summary_text = compare.format_compare(data)

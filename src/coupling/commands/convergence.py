@@ -34,14 +34,29 @@ def register(subparsers: Any) -> None:
     parser.set_defaults(run=run)
 
 
+def _check_sizes(name: str, case: Any, study: Any) -> None:
+    """Refuse, before the first level, a study whose finest level would not fit (`coupling.sizes`)."""
+    from coupling.sizes import check_run, check_section_levels
+    from hydrofoil import MeshLevel
+
+    if name == "section":
+        check_section_levels(case, [case.section_mesh.refined(factor) for factor in study.DEFAULT_FACTORS])
+    elif name == "fem3d":
+        check_run(case, fem3d_levels=tuple(MeshLevel))
+    else:
+        for level_case in study.levels_of(case):
+            check_run(level_case, flow=level_case.bem.free_surface)
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the study."""
     from hydrofoil import load_case
     from hydrofoil.files import ensure_writable_directory
 
     case = load_case(args.case)
-    out = ensure_writable_directory(args.out)
     study = importlib.import_module(_STUDIES[args.study])
+    _check_sizes(args.study, case, study)
+    out = ensure_writable_directory(args.out)
     record = study.run_convergence(case, out)
     from coupling.provenance import case_record, software_versions
     from coupling.record import convergence_quantities, record_convergence

@@ -9,6 +9,7 @@ surface for ParaView.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 import warnings
@@ -76,7 +77,9 @@ def _format(record: dict[str, Any]) -> str:
 def run(args: argparse.Namespace) -> int:
     """Build the problem, solve, print (and write the VTU)."""
     from bem import FlowSolver, problem_from_case, write_vtu
+    from coupling.sizes import check_run
     from hydrofoil import FreeSurfaceModel, InputError, load_case
+    from hydrofoil.files import check_writable_file
 
     start = time.perf_counter()
     case = load_case(args.case)
@@ -86,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     alpha = 4.0 if args.alpha is None else args.alpha
     if not depth_ratio > 0.0:
         raise InputError("--depth-ratio", f"expected h/c > 0, got {depth_ratio:g}")
-    if not speed > 0.0:
+    if not (speed > 0.0 and math.isfinite(speed)):
         raise InputError("--speed", f"expected a speed > 0 m/s, got {speed:g}")
     condition = conditions.condition(case.foil.chord, speed, alpha, depth_ratio)
     if args.no_free_surface:
@@ -95,6 +98,9 @@ def run(args: argparse.Namespace) -> int:
         model = FreeSurfaceModel(args.free_surface)
     else:
         model = case.bem.free_surface
+    if args.vtu is not None:
+        check_writable_file(args.vtu, "--vtu")
+    check_run(case, flow=model)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         problem = problem_from_case(case, condition, free_surface=model)
@@ -104,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
     result = FlowSolver(problem).solve()
     record = result.as_dict()
     record["time_s"] = {"mesh": mesh_time, **record["time_s"], "total": time.perf_counter() - start}
-    if args.vtu:
+    if args.vtu is not None:
         try:
             record["vtu"] = str(write_vtu(result, args.vtu))
         except OSError as error:

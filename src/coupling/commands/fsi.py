@@ -81,18 +81,22 @@ def _format(record: dict[str, Any]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Solve and report."""
+    import math
+
     from coupling.fsi import StructureKind, run_fsi
+    from coupling.sizes import check_run
     from hydrofoil import ConvergenceError, InputError, MeshLevel, load_case
     from hydrofoil.files import ensure_writable_directory, write_json_atomically
 
     case = load_case(args.case)
-    out: Path | None = ensure_writable_directory(args.out) if args.out else None
     conditions = case.conditions
     alpha = max(conditions.alphas_deg) if args.alpha is None else args.alpha
     speed = conditions.validation_speed if args.speed is None else args.speed
     depth_ratio = conditions.validation_depth_ratio if args.depth_ratio is None else args.depth_ratio
-    if not depth_ratio > 0:
+    if not (depth_ratio > 0 and math.isfinite(depth_ratio)):
         raise InputError("--depth-ratio", f"expected h/c > 0, got {depth_ratio}")
+    if not (speed > 0.0 and math.isfinite(speed)):
+        raise InputError("--speed", f"expected a flow speed > 0 m/s, got {speed:g}")
     condition = conditions.condition(case.foil.chord, speed, alpha, depth_ratio)
     if args.k45_scale is not None:
         import dataclasses
@@ -102,6 +106,11 @@ def run(args: argparse.Namespace) -> int:
         case = case.replaced(beam=dataclasses.replace(case.beam, k45_scale=args.k45_scale))
     kind = StructureKind(args.model)
     level = MeshLevel(args.mesh) if args.mesh else None
+    if kind is StructureKind.BEAM:
+        check_run(case, beam=True, flow=case.bem.free_surface)
+    else:
+        check_run(case, fem3d_levels=[level or case.fem3d.level], flow=case.bem.free_surface)
+    out: Path | None = ensure_writable_directory(args.out) if args.out else None
     fluid = structure = None
     if out is not None:  # keep what the recording needs: the fluid solves and the prepared structure
         import time

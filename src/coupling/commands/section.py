@@ -98,20 +98,23 @@ def _format(report: dict[str, Any]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Analyse (or run the convergence study) and print."""
+    from coupling.sizes import check_section_levels
     from hydrofoil import load_case
     from hydrofoil.files import ensure_writable_directory, to_jsonable, write_json_atomically
 
     case = load_case(args.case)
     if args.convergence:
-        from coupling.studies.section_convergence import format_convergence, run_convergence
+        from coupling.studies.section_convergence import DEFAULT_FACTORS, format_convergence, run_convergence
 
+        check_section_levels(case, [case.section_mesh.refined(factor) for factor in DEFAULT_FACTORS])
         out = ensure_writable_directory(args.out or "section-convergence")
         record = run_convergence(case, out)
         print_json(record) if args.json else print(format_convergence(record))
         return 0
+    check_section_levels(case, [case.section_mesh])
+    out = ensure_writable_directory(args.out) if args.out is not None else None
     report = to_jsonable(section_report(case))
-    if args.out is not None:
-        out = ensure_writable_directory(args.out)
+    if out is not None:
         write_json_atomically(out / "section.json", report)
     print_json(report) if args.json else print(_format(report))
     return 0

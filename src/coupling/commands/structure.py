@@ -54,11 +54,19 @@ def _format(report: dict[str, Any]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Solve and print."""
+    from coupling.sizes import check_run
     from hydrofoil import MeshLevel, load_case, parse_load
+    from hydrofoil.files import check_writable_file
 
     load = parse_load(args.load)
     case = load_case(args.case)
     level = MeshLevel(args.mesh) if args.mesh else case.fem3d.level
+    if args.vtu is not None:
+        check_writable_file(args.vtu, "--vtu")
+    if args.model == "3d":
+        check_run(case, fem3d_levels=[level])
+    else:
+        check_run(case, beam=True)
     solver = importlib.import_module(_SOLVERS[args.model])
     report = solver.solve_structure(case, load, mesh_level=level, vtu=args.vtu)
     if args.json:

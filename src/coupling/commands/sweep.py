@@ -116,6 +116,26 @@ def _format(record: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _check_sizes(sweep: Any, engine: Any) -> None:
+    """The FSI cases' models (`coupling.sizes.check_run`) against the memory of each worker."""
+    import sys as system
+
+    from coupling.fsi import StructureKind
+    from coupling.sizes import check_run
+    from coupling.sweeps import LocalClusterEngine, usable_cores, worker_memory_limit
+
+    case = sweep.case
+    if isinstance(engine, LocalClusterEngine):
+        workers = max(1, min(engine.workers or usable_cores(), sweep.size))
+        available = engine.memory_limit_bytes or worker_memory_limit(workers)
+        where = f"each of the {workers} dask workers" if workers > 1 else "the dask worker"
+    else:  # the scheduler's workers: their memory is not known here, only the element limits apply
+        available, where = system.maxsize, "the scheduler's workers"
+    beam = sweep.model is StructureKind.BEAM
+    levels = () if beam else (case.fem3d.level,)
+    check_run(case, beam=beam, fem3d_levels=levels, flow=case.bem.free_surface, available_bytes=available, where=where)
+
+
 def run(args: argparse.Namespace) -> int:
     """Build the sweep from the options and run it."""
     from coupling.fsi import StructureKind
@@ -169,6 +189,8 @@ def run(args: argparse.Namespace) -> int:
         out_dir=args.out,
     )
     engine = SchedulerEngine(args.scheduler) if args.scheduler else LocalClusterEngine(workers=args.workers)
+    if function is None:  # the FSI case function: refuse, before the cluster starts, what will not fit
+        _check_sizes(sweep, engine)
     outcome = run_sweep(sweep, function, engine=engine, figures=not args.no_figures)
     record = _outcome_record(outcome)
     if args.json:

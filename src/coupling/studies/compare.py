@@ -34,7 +34,7 @@ from coupling.studies.comparison import (
     relative_difference,
 )
 from hydrofoil.case import Case
-from hydrofoil.files import write_json_atomically, write_text_atomically
+from hydrofoil.files import ensure_writable_directory, write_json_atomically, write_text_atomically
 from hydrofoil.loads import LoadCase, parse_load
 from hydrofoil.settings import MeshLevel
 
@@ -51,6 +51,7 @@ __all__ = [
     "figure_records",
     "format_compare",
     "fsi_comparison",
+    "prepare_output_folders",
     "report_markdown",
     "run_compare",
     "slug",
@@ -189,6 +190,17 @@ OUTPUT_NAMES = (
 )
 
 
+def prepare_output_folders(out: Path) -> tuple[Path, Path]:
+    """Create (or check) ``out/stages`` and ``out/vtu``, writable directories, before any work.
+
+    Raises
+    ------
+    InputError
+        Naming ``--out`` when one of them is a file or cannot be written.
+    """
+    return ensure_writable_directory(out / "stages", "--out"), ensure_writable_directory(out / "vtu", "--out")
+
+
 def clear_previous_outputs(out: Path) -> None:
     """Remove the result files of an earlier run in ``out`` (stage and VTU files included).
 
@@ -271,10 +283,7 @@ def run_compare(
     from coupling.progress import StageProgress
 
     out = Path(out_dir)
-    stages = out / "stages"
-    vtu = out / "vtu"
-    stages.mkdir(exist_ok=True)
-    vtu.mkdir(exist_ok=True)
+    stages, vtu = prepare_output_folders(out)
     display = progress if progress is not None else StageProgress(stage_count(settings), enabled=False)
     collected = CollectedOutcomes()
     wall_start = time.perf_counter()

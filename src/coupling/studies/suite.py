@@ -27,7 +27,7 @@ import numpy as np
 from coupling.studies.compare import MODELS, CollectedOutcomes, coarse_flow, fsi_comparison, slug, structure_comparison
 from coupling.studies.comparison import ModelOutcome
 from hydrofoil.case import Case, load_case
-from hydrofoil.files import write_json_atomically, write_text_atomically
+from hydrofoil.files import ensure_writable_directory, write_json_atomically, write_text_atomically
 from hydrofoil.loads import parse_load
 from hydrofoil.settings import MeshLevel
 
@@ -40,6 +40,7 @@ __all__ = [
     "agreement",
     "clear_previous_outputs",
     "format_suite",
+    "prepare_output_folders",
     "run_suite",
     "stage_count",
     "suite_markdown",
@@ -66,6 +67,18 @@ def stage_count(*, quick: bool, cases: Sequence[str] = SUITE_CASES) -> int:
     """Per case: section, 2 per load, 2 FSI runs; plus the outputs."""
     del quick
     return len(cases) * (1 + 2 * len(SUITE_LOADS) + 2) + 1
+
+
+def prepare_output_folders(out: Path) -> None:
+    """Create (or check) ``out/stages`` and ``out/vtu``, writable directories, before any work.
+
+    Raises
+    ------
+    InputError
+        Naming ``--out`` when one of them is a file or cannot be written.
+    """
+    ensure_writable_directory(out / "stages", "--out")
+    ensure_writable_directory(out / "vtu", "--out")
 
 
 def clear_previous_outputs(out: Path) -> None:

@@ -19,6 +19,7 @@ import hashlib
 import json
 import math
 import re
+from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,6 +35,7 @@ from hydrofoil.laminates import Laminate, Ply
 
 __all__ = [
     "KEY_SCHEME",
+    "MAX_VALUES",
     "Sweep",
     "SweepCase",
     "canonical_form",
@@ -54,7 +56,8 @@ SPEED_RANGE_M_S = (0.0, 50.0)
 LAYUP_RANGE_DEG = (-90.0, 90.0)
 # A:B:STEP ranges include B when it lies within this fraction of a step (round-off of the steps).
 _RANGE_END_TOLERANCE = 1e-9
-_MAX_VALUES = 10_000
+#: most values of one swept parameter (`parse_values`)
+MAX_VALUES = 10_000
 
 
 def _number_label(value: float) -> str:
@@ -368,6 +371,8 @@ def parse_values(
     maximum: float | None = None,
     exclusive_minimum: bool = False,
     unit: str = "",
+    max_count: int = MAX_VALUES,
+    count_reason: str = "",
 ) -> tuple[float, ...]:
     """Parse ``A,B,C`` or ``START:STOP:STEP`` (STOP included when the steps reach it).
 
@@ -379,13 +384,18 @@ def parse_values(
         The option's name for messages, e.g. ``"--alpha"``.
     minimum, maximum, exclusive_minimum, unit
         Admissible range of every value.
+    max_count
+        Most values accepted (a range is counted before any value is made).
+    count_reason
+        Why there is that limit, for the message.
 
     Raises
     ------
     InputError
-        Naming the option: not a number, an empty list, a step of the wrong sign, a repeated value
-        or a value out of range.
+        Naming the option: not a number, an empty list, a step of the wrong sign, more than
+        ``max_count`` values, a repeated value or a value out of range.
     """
+    reason = f" ({count_reason})" if count_reason else ""
     match = _RANGE.match(text)
     if match:
         start, stop, step = (_parse_number(part, option) for part in match.groups())
@@ -393,9 +403,18 @@ def parse_values(
             raise InputError(
                 option, f"in START:STOP:STEP the step must go from {start:g} toward {stop:g}, got {step:g}"
             )
-        count = math.floor((stop - start) / step + _RANGE_END_TOLERANCE) + 1
-        if count > _MAX_VALUES:
-            raise InputError(option, f"the range gives {count} values; expected at most {_MAX_VALUES}")
+        steps = (stop - start) / step  # may overflow to infinity for a tiny step
+        if not math.isfinite(steps):
+            raise InputError(
+                option, f"the range {text.strip()} has a step too small to count its values; expected at most "
+                f"{max_count} values{reason}"
+            )
+        if steps + 1 > max_count:
+            counted = math.floor(steps + _RANGE_END_TOLERANCE) + 1
+            raise InputError(
+                option, f"the range {text.strip()} gives {counted} values; expected at most {max_count}{reason}"
+            )
+        count = math.floor(steps + _RANGE_END_TOLERANCE) + 1
         # Rounded to 12 significant digits so that e.g. 0.1 steps give 0.3, not 0.30000000000000004.
         values = tuple(float(f"{start + i * step:.12g}") for i in range(count))
     elif ":" in text:
@@ -404,6 +423,8 @@ def parse_values(
         parts = [part for part in text.split(",")]
         if not text.strip() or any(not part.strip() for part in parts):
             raise InputError(option, f"expected a comma-separated list of numbers, got {text!r}")
+        if len(parts) > max_count:
+            raise InputError(option, f"the list gives {len(parts)} values; expected at most {max_count}{reason}")
         values = tuple(_parse_number(part, option) for part in parts)
     unit_text = f" {unit}" if unit else ""
     for value in values:
@@ -412,8 +433,8 @@ def parse_values(
             raise InputError(option, f"expected values {relation} {minimum:g}{unit_text}, got {value:g}")
         if maximum is not None and value > maximum:
             raise InputError(option, f"expected values <= {maximum:g}{unit_text}, got {value:g}")
-    labels = [_number_label(v) for v in values]
-    repeated = [label for label in labels if labels.count(label) > 1]
+    counts = Counter(_number_label(v) for v in values)
+    repeated = [label for label, times in counts.items() if times > 1]
     if repeated:
         raise InputError(option, f"repeated value {repeated[0]}")
     return values
