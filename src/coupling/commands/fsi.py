@@ -84,24 +84,29 @@ def run(args: argparse.Namespace) -> int:
     from hydrofoil import load_case
     from hydrofoil.files import claimed_directory
 
-    case = load_case(args.case)
+    case, condition, kind, level = _inputs(args, load_case(args.case))
     if args.out is None:
-        return _solve_and_report(args, case, None)
+        return _solve_and_report(args, case, condition, kind, level, None)
     with claimed_directory(args.out) as out:
-        return _solve_and_report(args, case, out)
+        return _solve_and_report(args, case, condition, kind, level, out)
 
 
-def _solve_and_report(args: argparse.Namespace, case: Any, out: Path | None) -> int:
-    from coupling.fsi import StructureKind, run_fsi
-    from hydrofoil import ConvergenceError, InputError, MeshLevel
-    from hydrofoil.files import write_json_atomically
+def _inputs(args: argparse.Namespace, case: Any) -> tuple[Any, Any, Any, Any]:
+    """The case (with --k45-scale), the flow condition, the model and the mesh level, checked before any work."""
+    import math
+
+    from coupling.fsi import StructureKind
+    from coupling.sizes import check_run
+    from hydrofoil import InputError, MeshLevel
 
     conditions = case.conditions
     alpha = max(conditions.alphas_deg) if args.alpha is None else args.alpha
     speed = conditions.validation_speed if args.speed is None else args.speed
     depth_ratio = conditions.validation_depth_ratio if args.depth_ratio is None else args.depth_ratio
-    if not depth_ratio > 0:
+    if not (depth_ratio > 0 and math.isfinite(depth_ratio)):
         raise InputError("--depth-ratio", f"expected h/c > 0, got {depth_ratio}")
+    if not (speed > 0.0 and math.isfinite(speed)):
+        raise InputError("--speed", f"expected a flow speed > 0 m/s, got {speed:g}")
     condition = conditions.condition(case.foil.chord, speed, alpha, depth_ratio)
     if args.k45_scale is not None:
         import dataclasses
@@ -111,6 +116,20 @@ def _solve_and_report(args: argparse.Namespace, case: Any, out: Path | None) -> 
         case = case.replaced(beam=dataclasses.replace(case.beam, k45_scale=args.k45_scale))
     kind = StructureKind(args.model)
     level = MeshLevel(args.mesh) if args.mesh else None
+    if kind is StructureKind.BEAM:
+        check_run(case, beam=True, flow=case.bem.free_surface)
+    else:
+        check_run(case, fem3d_levels=[level or case.fem3d.level], flow=case.bem.free_surface)
+    return case, condition, kind, level
+
+
+def _solve_and_report(
+    args: argparse.Namespace, case: Any, condition: Any, kind: Any, level: Any, out: Path | None
+) -> int:
+    from coupling.fsi import run_fsi
+    from hydrofoil import ConvergenceError
+    from hydrofoil.files import write_json_atomically
+
     fluid = structure = None
     if out is not None:  # keep what the recording needs: the fluid solves and the prepared structure
         import time

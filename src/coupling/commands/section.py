@@ -99,19 +99,22 @@ def _format(report: dict[str, Any]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Analyse (or run the convergence study) and print."""
+    from coupling.sizes import check_section_levels
     from hydrofoil import load_case
     from hydrofoil.files import claimed_directory, to_jsonable, write_json_atomically
 
     case = load_case(args.case)
     if args.convergence:
         from coupling.commands.convergence import write_recording
-        from coupling.studies.section_convergence import format_convergence, run_convergence
+        from coupling.studies.section_convergence import DEFAULT_FACTORS, format_convergence, run_convergence
 
+        check_section_levels(case, [case.section_mesh.refined(factor) for factor in DEFAULT_FACTORS])
         with claimed_directory(args.out or "section-convergence") as out:
             record = run_convergence(case, out)
             write_recording("section", case, record, out)
         print_json(record) if args.json else print(format_convergence(record))
         return 0
+    check_section_levels(case, [case.section_mesh])
     if args.out is None:
         report = to_jsonable(section_report(case))
     else:
