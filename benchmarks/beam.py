@@ -15,7 +15,8 @@ import time
 import numpy as np
 
 from benchmarks.common import BenchmarkReport, parse_arguments, timed
-from hydrofoil import load_case, parse_load
+from foilfsi.setup import load_setup
+from hydrofoil import parse_load
 
 
 def _best_time(function, repeats: int) -> tuple[float, object]:
@@ -62,20 +63,23 @@ def main(argv: list[str] | None = None) -> dict:
 
     report = BenchmarkReport("beam")
     repeats = 3 if arguments.quick else 10
-    case = load_case("ifremer-naca0015")
+    setup = load_setup("ifremer-naca0015")
+    case = setup.case
     times: dict[str, float] = {}
     with timed(times, "section"):
-        section = analyze(section_from_case(case, y=0.0), case.section_mesh)
+        section = analyze(section_from_case(case, y=0.0), setup.section_mesh)
     section_time = times["section"]
-    build_time, model = _best_time(lambda: beam_from_case(case, n_elements=50, sections=section), repeats)
+    build_time, model = _best_time(
+        lambda: beam_from_case(case, setup.beam, setup.section_mesh, n_elements=50, sections=section), repeats
+    )
     loads = named_loads(model, case, parse_load("reference"))
     nonlinear_time, nonlinear = _best_time(
-        lambda: solve_nonlinear(model, loads, load_steps=case.beam.load_steps), repeats
+        lambda: solve_nonlinear(model, loads, load_steps=setup.beam.load_steps), repeats
     )
     linear_time, linear = _best_time(lambda: solve_linear(model, loads), repeats)
     station_nonlinear = station_response(nonlinear, case.station_y, mid_chord_point(case, case.station_y))
     station_linear = station_response(linear, case.station_y, mid_chord_point(case, case.station_y))
-    ratio = bend_twist_ratio(model, case)
+    ratio = bend_twist_ratio(model, case, settings=setup.beam)
     report.add_case("reference_station_vertical_displacement", station_nonlinear.vertical_displacement, None, "m")
     report.add_case("reference_station_twist", station_nonlinear.twist_deg, None, "deg")
     report.add_case(
@@ -104,7 +108,7 @@ def main(argv: list[str] | None = None) -> dict:
     report.extra.update(
         {
             "newton_iterations": sum(1 for r in nonlinear.history if r.get("increment_norm", 0.0) > 0.0),
-            "load_steps": case.beam.load_steps,
+            "load_steps": setup.beam.load_steps,
             "n_elements": model.n_elements,
             "repeats": repeats,
             "note": "times are the best of the repeats; the machine is shared, compare ratios",

@@ -26,9 +26,12 @@ from pathlib import Path
 
 import numpy as np
 
+from bem.settings import FreeSurfaceModel
 from benchmarks.common import BenchmarkReport
-from hydrofoil import FlowCondition, FreeSurfaceModel, load_case
-from hydrofoil.files import atomic_path, ensure_writable_directory, write_json_atomically
+from foilfsi.runs import flow_problem
+from foilfsi.setup import load_setup
+from foiltools.files import atomic_path, ensure_writable_directory, write_json_atomically
+from hydrofoil import FlowCondition
 
 DEPTH_RATIOS = (0.5, 0.75, 1.0, 1.5, 2.76)
 SPEEDS = (0.8, 1.2)
@@ -53,24 +56,24 @@ def _lu_time(size: int) -> float:
     return time.perf_counter() - start
 
 
-def _warm_up(case) -> None:
+def _warm_up(setup) -> None:
     """Compile (or load from the numba cache) every kernel on a tiny problem, outside the timings."""
-    from bem import FlowSolver, bent_and_twisted_vertices, problem_from_case
+    from bem import FlowSolver, bent_and_twisted_vertices
 
-    small = case.replaced(
-        bem=dataclasses.replace(case.bem, chordwise_panels=8, spanwise_panels=2),
-        free_surface=dataclasses.replace(case.free_surface, streamwise_panels=8, spanwise_panels=2),
+    small = setup.replaced(
+        bem=dataclasses.replace(setup.bem, chordwise_panels=8, spanwise_panels=2),
+        free_surface=dataclasses.replace(setup.free_surface, streamwise_panels=8, spanwise_panels=2),
     )
-    problem = problem_from_case(small, FlowCondition(0.8, 4.0, 0.5), warn=False)
+    problem = flow_problem(small, FlowCondition(0.8, 4.0, 0.5), warn=False)
     solver = FlowSolver(problem)
     solver.solve()
     solver.solve(bent_and_twisted_vertices(problem, 0.01, 0.3))
 
 
-def speed_benchmark(case, report: BenchmarkReport) -> dict:
-    from bem import FlowSolver, bent_and_twisted_vertices, problem_from_case
+def speed_benchmark(setup, report: BenchmarkReport) -> dict:
+    from bem import FlowSolver, bent_and_twisted_vertices
 
-    problem = problem_from_case(case)
+    problem = flow_problem(setup)
     size = problem.body.n_panels + problem.free_surface_grid.mesh.n_panels
     lu_before = _lu_time(size)
     solver = FlowSolver(problem)
@@ -107,21 +110,21 @@ def speed_benchmark(case, report: BenchmarkReport) -> dict:
     }
 
 
-def depth_study(case, depth_ratios, report: BenchmarkReport) -> dict:
-    from bem import FlowSolver, free_surface_influence, problem_from_case
+def depth_study(setup, depth_ratios, report: BenchmarkReport) -> dict:
+    from bem import FlowSolver, free_surface_influence
 
-    chord = case.foil.chord
+    chord = setup.case.foil.chord
     rows = []
     influence = None
     infinite = FlowSolver(
-        problem_from_case(case, FlowCondition(0.8, 4.0, 1.0), free_surface=FreeSurfaceModel.NONE)
+        flow_problem(setup, FlowCondition(0.8, 4.0, 1.0), free_surface=FreeSurfaceModel.NONE)
     ).solve()
     for speed in SPEEDS:
         for depth_ratio in depth_ratios:
             condition = FlowCondition(speed, 4.0, depth_ratio * chord)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                problem = problem_from_case(case, condition, free_surface=FreeSurfaceModel.NEUMANN_KELVIN)
+                problem = flow_problem(setup, condition, free_surface=FreeSurfaceModel.NEUMANN_KELVIN)
             if influence is None:  # the grid depends on neither depth nor speed: computed once
                 influence = free_surface_influence(
                     problem.free_surface_grid, problem.settings.kernels, problem.settings.far_field_factor
@@ -130,7 +133,7 @@ def depth_study(case, depth_ratios, report: BenchmarkReport) -> dict:
             wave = FlowSolver(problem, free_surface_influence=influence).solve()
             elapsed = time.perf_counter() - start
             limits = {
-                model: FlowSolver(problem_from_case(case, condition, free_surface=model)).solve().cl
+                model: FlowSolver(flow_problem(setup, condition, free_surface=model)).solve().cl
                 for model in (FreeSurfaceModel.RIGID_LID, FreeSurfaceModel.ZERO_POTENTIAL)
             }
             rigid, zero = limits[FreeSurfaceModel.RIGID_LID], limits[FreeSurfaceModel.ZERO_POTENTIAL]
@@ -138,7 +141,7 @@ def depth_study(case, depth_ratios, report: BenchmarkReport) -> dict:
                 {
                     "speed_m_s": speed,
                     "depth_ratio": depth_ratio,
-                    "froude_depth": condition.froude_depth(case.water.gravity),
+                    "froude_depth": condition.froude_depth(setup.case.water.gravity),
                     "cl": wave.cl,
                     "cl_wake": wave.cl_wake,
                     "cl_rigid_lid": rigid,
@@ -185,17 +188,17 @@ def _plot(study: dict, path: Path, title: str) -> None:
 def main(argv: list[str] | None = None) -> dict:
     args = _arguments(argv)
     out = ensure_writable_directory(args.out)
-    case = load_case()
+    setup = load_setup()
     depth_ratios = DEPTH_RATIOS
     if args.quick:
-        case = case.replaced(
-            bem=dataclasses.replace(case.bem, chordwise_panels=40, spanwise_panels=10),
-            free_surface=dataclasses.replace(case.free_surface, streamwise_panels=70, spanwise_panels=14),
+        setup = setup.replaced(
+            bem=dataclasses.replace(setup.bem, chordwise_panels=40, spanwise_panels=10),
+            free_surface=dataclasses.replace(setup.free_surface, streamwise_panels=70, spanwise_panels=14),
         )
         depth_ratios = (0.5, 1.0, 2.76)
     report = BenchmarkReport("bem")
-    _warm_up(case)
-    speed = speed_benchmark(case, report)
+    _warm_up(setup)
+    speed = speed_benchmark(setup, report)
     print(
         f"default problem: {speed['matrix_size']} unknowns; cold {report.time_s['cold_solve']:.2f} s "
         f"({report.ratios['cold_solve_over_lu']:.2f} x LU), re-solve {report.time_s['resolve']:.2f} s "
@@ -203,7 +206,7 @@ def main(argv: list[str] | None = None) -> dict:
         f"LU {report.time_s['lu_float64_before']:.2f} / {report.time_s['lu_float64_after']:.2f} s"
     )
     start = time.perf_counter()
-    study = depth_study(case, depth_ratios, report)
+    study = depth_study(setup, depth_ratios, report)
     report.time_s["depth_study"] = time.perf_counter() - start
     print("  U (m/s)   h/c    Fr_h    CL(NK)   CL(lid)  CL(phi=0)  between")
     for row in study["rows"]:
@@ -213,8 +216,8 @@ def main(argv: list[str] | None = None) -> dict:
         )
     figure = out / "bem-cl-depth.png"
     title = (
-        f"{case.name}: CL vs h/c at alpha = 4 deg ({case.bem.chordwise_panels} x {case.bem.spanwise_panels} foil, "
-        f"{case.free_surface.streamwise_panels} x {case.free_surface.spanwise_panels} free surface)"
+        f"{setup.name}: CL vs h/c at alpha = 4 deg ({setup.bem.chordwise_panels} x {setup.bem.spanwise_panels} foil, "
+        f"{setup.free_surface.streamwise_panels} x {setup.free_surface.spanwise_panels} free surface)"
     )
     _plot(study, figure, title)
     between = sum(row["between_limits"] for row in study["rows"])

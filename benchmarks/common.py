@@ -13,7 +13,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
-from hydrofoil.files import to_jsonable
+from foiltools.files import to_jsonable
 
 __all__ = ["BenchmarkReport", "parse_arguments", "peak_memory_mb", "timed"]
 

@@ -1,11 +1,11 @@
 """The 3D-vs-1D benchmark suite as a benchmark: ``python -m benchmarks.compare [--quick]``.
 
-Runs `coupling.studies.suite.run_suite` (every embedded suite case, both models under the named loads
+Runs `foilfsi.studies.suite.run_suite` (every embedded suite case, both models under the named loads
 and in FSI at one condition) into a temporary directory and prints the JSON contract as its last line:
 one ``case`` per suite case and quantity (the beam's station displacement and twist under each load,
 with the 3D model's value as the reference, so ``rel_error`` is the 1D-vs-3D difference), the
 3D-over-1D time ratios measured in the same run, and the verdict's normalised differences
-(`coupling.studies.suite.agreement`) as ratios; ``summary`` holds the verdict table.
+(`foilfsi.studies.suite.agreement`) as ratios; ``summary`` holds the verdict table.
 """
 
 from __future__ import annotations
@@ -18,8 +18,8 @@ from benchmarks.common import BenchmarkReport, parse_arguments
 
 def main(argv: list[str] | None = None) -> dict:
     """Run the suite and emit the report."""
-    from coupling.progress import StageProgress
-    from coupling.studies import suite
+    from foilfsi.progress import StageProgress
+    from foilfsi.studies import suite
 
     arguments = parse_arguments(__doc__.splitlines()[0], argv)
     report = BenchmarkReport("compare")

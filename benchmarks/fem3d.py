@@ -4,12 +4,12 @@
 
 1. **Levels** (coarse, medium, fine; ``--quick``: coarse and medium): DOFs, mesh / assembly / solve
    wall times and the peak memory of a fresh process per level, and the station results of the three
-   comparison loads; with three levels, the observed order and GCI (`coupling.studies.gci`).
+   comparison loads; with three levels, the observed order and GCI (`foiltools.gci`).
 2. **Element choice**: station displacement and twist under ``tip-force:100@0.25`` with 4-node and
    10-node tetrahedra against DOFs; errors against the Richardson value of the TET10 levels.
 3. **Solvers**: factorisation + solve time and peak memory of each direct solver that imports here, on
    the medium (and, without ``--quick``, fine) system, each in a fresh process.
-4. **3D vs 1D** (when `coupling.structure1d` is available): station displacement, twist and bend-twist
+4. **3D vs 1D** (when `foilfsi.structure1d` is available): station displacement, twist and bend-twist
    ratio of the linear beam against the comparison level, and the 3D-over-1D solve time ratio measured
    in this run.
 5. **End effects** (medium level): the 3D section compliance (S44, S45, S55) extracted from pure tip
@@ -76,13 +76,14 @@ def _station_results(model: Any, loads: tuple[str, ...] = LOADS) -> tuple[dict[s
 def level_worker(level: str) -> dict[str, Any]:
     """Mesh, assemble, factorise and solve one level in this (fresh) process; timings and peak memory."""
     from fem3d import build_foil_model, foil_mesh
-    from hydrofoil import MeshLevel, load_case
+    from fem3d.settings import MeshLevel
+    from foilfsi.setup import load_setup
 
-    case = load_case()
+    setup = load_setup()
     start = time.perf_counter()
-    mesh = foil_mesh(case, MeshLevel(level))
+    mesh = foil_mesh(setup.case, MeshLevel(level), settings=setup.fem3d)
     mesh_time = time.perf_counter() - start
-    model = build_foil_model(case, mesh)
+    model = build_foil_model(setup.case, mesh, settings=setup.fem3d)
     results, solve_time = _station_results(model)
     return {
         "level": level,
@@ -120,7 +121,7 @@ def solver_worker(matrix_path: str, solver: str) -> dict[str, Any]:
         x = lu.solve(rhs)
     else:
         from fem3d import factorize
-        from hydrofoil import SparseSolver
+        from foiltools.sparse_solvers import SparseSolver
 
         factor = factorize(matrix, SparseSolver(solver))
         factor_time = time.perf_counter() - start
@@ -168,10 +169,12 @@ def _available_solver_names() -> list[str]:
 
 def _save_system(level: str, path: Path) -> int:
     from fem3d import build_foil_model
-    from hydrofoil import MeshLevel, load_case, parse_load
+    from fem3d.settings import MeshLevel
+    from foilfsi.setup import load_setup
+    from hydrofoil import parse_load
 
-    case = load_case()
-    model = build_foil_model(case, level=MeshLevel(level))
+    setup = load_setup()
+    model = build_foil_model(setup.case, settings=setup.fem3d, level=MeshLevel(level))
     f = model.load_vector(parse_load(TIP_FORCE))
     reduced = f if model.transformation is None else model.transformation.T @ f
     matrix = model.reduced_stiffness
@@ -186,10 +189,10 @@ def _save_system(level: str, path: Path) -> int:
     return matrix.shape[0]
 
 
-def element_study(case: Any, quick: bool) -> list[dict[str, Any]]:
+def element_study(setup: Any, quick: bool) -> list[dict[str, Any]]:
     """Station results under the tip force with TET4 and TET10 on refined meshes."""
     from fem3d import build_foil_model, foil_mesh
-    from hydrofoil import Fem3dMeshSizes, SolidElement
+    from fem3d.settings import Fem3dMeshSizes, SolidElement
 
     plans = [("tet4", (25, 24, 3)), ("tet4", (25, 96, 3)), ("tet10", (17, 16, 2)), ("tet10", (25, 24, 3))]
     if not quick:
@@ -197,8 +200,8 @@ def element_study(case: Any, quick: bool) -> list[dict[str, Any]]:
     out = []
     for element, sizes in plans:
         start = time.perf_counter()
-        mesh = foil_mesh(case, sizes=Fem3dMeshSizes(*sizes))
-        model = build_foil_model(case, mesh, element=SolidElement(element))
+        mesh = foil_mesh(setup.case, sizes=Fem3dMeshSizes(*sizes), settings=setup.fem3d)
+        model = build_foil_model(setup.case, mesh, settings=setup.fem3d, element=SolidElement(element))
         results, _ = _station_results(model, (TIP_FORCE,))
         out.append(
             {
@@ -212,12 +215,12 @@ def element_study(case: Any, quick: bool) -> list[dict[str, Any]]:
     return out
 
 
-def end_effects(case: Any, level: Any) -> dict[str, Any]:
+def end_effects(setup: Any, level: Any) -> dict[str, Any]:
     """3D section compliance in the St-Venant region and station results under clamp/tip variants."""
     from fem3d import build_foil_model, foil_mesh
-    from hydrofoil import RootClamp
+    from fem3d.settings import RootClamp
 
-    mesh = foil_mesh(case, level)
+    mesh = foil_mesh(setup.case, level, settings=setup.fem3d)
     out: dict[str, Any] = {"variants": {}}
     for name, clamp, tip_skin in (
         ("displacement clamp (default)", RootClamp.DISPLACEMENTS, True),
@@ -225,8 +228,8 @@ def end_effects(case: Any, level: Any) -> dict[str, Any]:
         ("free-warping clamp", RootClamp.FREE_WARPING, True),
         ("displacement clamp, bare tip", RootClamp.DISPLACEMENTS, False),
     ):
-        variant = case.replaced(fem3d=dataclasses.replace(case.fem3d, tip_skin=tip_skin))
-        model = build_foil_model(variant, mesh, clamp=clamp)
+        variant = dataclasses.replace(setup.fem3d, tip_skin=tip_skin)
+        model = build_foil_model(setup.case, mesh, settings=variant, clamp=clamp)
         out["variants"][name] = _station_results(model)[0]
         if clamp is RootClamp.DISPLACEMENTS and tip_skin:
             out["compliance_3d"] = extracted_compliance(model)
@@ -268,30 +271,30 @@ def extracted_compliance(model: Any) -> dict[str, float]:
     }
 
 
-def membrane_check(case: Any) -> list[dict[str, Any]]:
+def membrane_check(setup: Any) -> list[dict[str, Any]]:
     """Membrane (CST) skin against the shell skin on TET10 foam, as the spanwise layers are refined."""
     from fem3d import build_foil_model, foil_mesh
-    from hydrofoil import Fem3dMeshSizes, SkinModel
+    from fem3d.settings import Fem3dMeshSizes, SkinModel
 
     out = []
     for sizes in ((25, 24, 3), (25, 96, 3)):
-        mesh = foil_mesh(case, sizes=Fem3dMeshSizes(*sizes))
+        mesh = foil_mesh(setup.case, sizes=Fem3dMeshSizes(*sizes), settings=setup.fem3d)
         row: dict[str, Any] = {"sizes": list(sizes)}
         for skin in SkinModel:
-            model = build_foil_model(case, mesh, skin_model=skin)
+            model = build_foil_model(setup.case, mesh, settings=setup.fem3d, skin_model=skin)
             row[skin.value] = _station_results(model, (TIP_FORCE, "tip-torque:5"))[0]
         out.append(row)
     return out
 
 
-def comparison_1d(case: Any) -> dict[str, Any] | None:
+def comparison_1d(setup: Any) -> dict[str, Any] | None:
     """The linear beam's station results and times, or None when the beam is not available."""
-    if importlib.util.find_spec("coupling.structure1d") is None:
+    if importlib.util.find_spec("foilfsi.structure1d") is None:
         return None
-    from coupling.structure1d import solve_structure
+    from foilfsi.structure1d import solve_structure
     from hydrofoil import parse_load
 
-    linear = case.replaced(beam=dataclasses.replace(case.beam, nonlinear=False))
+    linear = setup.replaced(beam=dataclasses.replace(setup.beam, nonlinear=False))
     out = {}
     for name in LOADS:
         record = solve_structure(linear, parse_load(name))
@@ -303,20 +306,21 @@ def comparison_1d(case: Any) -> dict[str, Any] | None:
     return out
 
 
-def _section_compliance_1d(case: Any) -> np.ndarray | None:
+def _section_compliance_1d(setup: Any) -> np.ndarray | None:
     if importlib.util.find_spec("beam1d.section.analysis") is None:
         return None
     from beam1d.section import analyze, section_from_case
 
-    return analyze(section_from_case(case, y=0.0), case.section_mesh).compliance
+    return analyze(section_from_case(setup.case, y=0.0), setup.section_mesh).compliance
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     args = parse_arguments("Benchmark of the 3D reference foil (fem3d)", argv)
-    from coupling.studies.gci import grid_convergence
-    from hydrofoil import MeshLevel, load_case
+    from fem3d.settings import MeshLevel
+    from foilfsi.setup import load_setup
+    from foiltools.gci import grid_convergence
 
-    case = load_case()
+    setup = load_setup()
     report = BenchmarkReport("fem3d")
     start = time.perf_counter()
 
@@ -352,7 +356,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
                 print(f"GCI {load:20s} {key:24s} p = {study.observed_order:.2f} GCI = {100 * study.gci_fine:.3f} %")
 
     # 2. element choice
-    elements = element_study(case, args.quick)
+    elements = element_study(setup, args.quick)
     reference = report.extra.get("convergence", {}).get(f"{TIP_FORCE}/vertical_displacement_m", {}).get("extrapolated")
     reference_twist = report.extra.get("convergence", {}).get(f"{TIP_FORCE}/twist_deg", {}).get("extrapolated")
     for row in elements:
@@ -394,9 +398,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     report.extra["solvers"] = solver_rows
 
     # 4. 3D vs 1D
-    beam = comparison_1d(case)
+    beam = comparison_1d(setup)
     if beam is None:
-        print("3D vs 1D: coupling.structure1d is not available in this tree")
+        print("3D vs 1D: foilfsi.structure1d is not available in this tree")
     else:
         ratios = {}
         for load in LOADS:
@@ -431,8 +435,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         )
 
     # 5. end effects
-    effects = end_effects(case, MeshLevel.MEDIUM)
-    compliance_1d = _section_compliance_1d(case)
+    effects = end_effects(setup, MeshLevel.MEDIUM)
+    compliance_1d = _section_compliance_1d(setup)
     if compliance_1d is not None:
         c = effects["compliance_3d"]
         effects["compliance_ratios_3d_over_section"] = {
@@ -455,7 +459,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     report.extra["end_effects"] = effects
 
     # 6. membrane cross-check
-    membrane = membrane_check(case)
+    membrane = membrane_check(setup)
     for row in membrane:
         for load in (TIP_FORCE, "tip-torque:5"):
             ratio = row["membrane"][load]["vertical_displacement_m"] / row["shell"][load]["vertical_displacement_m"]

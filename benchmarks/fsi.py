@@ -20,25 +20,29 @@ from benchmarks.common import BenchmarkReport, parse_arguments, timed
 def main(argv: list[str] | None = None) -> dict:
     """Run the benchmark and print the JSON contract as the last line."""
     arguments = parse_arguments(__doc__.splitlines()[0], argv)
-    from coupling.fsi import PAPER_BEND_TWIST_CORRECTION, StructureKind, alpha_sweep, prepare_fluid, run_fsi
-    from hydrofoil import MeshLevel, load_case
+    from coupling.interfaces import StructuralModelKind
+    from fem3d.settings import MeshLevel
+    from foilfsi.runs import alpha_sweep, prepared_fluid, run_fsi
+    from foilfsi.setup import load_setup
+    from hydrofoil.reference_data import PAPER_BEND_TWIST_CORRECTION, PAPER_BEND_TWIST_RATIOS
 
-    case = load_case("ifremer-naca0015")
+    setup = load_setup("ifremer-naca0015")
+    case = setup.case
     conditions = case.conditions
     condition = conditions.condition(
         case.foil.chord, conditions.validation_speed, 4.0, conditions.validation_depth_ratio
     )
-    level = MeshLevel.COARSE if arguments.quick else case.fem3d.level
+    level = MeshLevel.COARSE if arguments.quick else setup.fem3d.level
     report = BenchmarkReport("fsi")
     # One untimed BEM solve first: loading the compiled kernels and the first imports would otherwise
     # be charged to whichever model runs first.
     with timed(report.time_s, "warm_up"):
-        warm = prepare_fluid(case, condition)
+        warm = prepared_fluid(setup, condition)
         warm.solve(warm.reference_vertices)
     results = {}
-    for kind in (StructureKind.BEAM, StructureKind.FOIL3D):
+    for kind in StructuralModelKind:
         with timed(report.time_s, f"fsi_{kind.value}"):
-            result = run_fsi(case, kind, condition, level=level, archimede=False)
+            result = run_fsi(setup, kind, condition, level=level, archimede=False)
         results[kind] = result
         relative = result.relative
         print(
@@ -52,7 +56,7 @@ def main(argv: list[str] | None = None) -> dict:
         report.add_case(f"station_twist_{kind.value}", relative.twist_deg, None, "deg")
         for key in ("coupling_structure", "coupling_fluid", "coupling_deform", "coupling_initial_fluid"):
             report.time_s[f"{key}_{kind.value}"] = float(result.time_s.get(key, 0.0))
-    one, three = results[StructureKind.BEAM], results[StructureKind.FOIL3D]
+    one, three = results[StructuralModelKind.BEAM], results[StructuralModelKind.FOIL3D]
     report.ratios["time_3d_over_1d"] = report.time_s["fsi_3d"] / report.time_s["fsi_1d"]
     report.ratios["structure_time_3d_over_1d"] = (
         report.time_s["coupling_structure_3d"] + report.time_s["coupling_deform_3d"]
@@ -68,9 +72,15 @@ def main(argv: list[str] | None = None) -> dict:
     if not arguments.quick:
         alphas = (-4.0, 0.0, 4.0)
         sweeps = {
-            "3d": (alpha_sweep(case, StructureKind.FOIL3D, alphas, level=level), 31.6),
-            "1d": (alpha_sweep(case, StructureKind.BEAM, alphas), 35.2),
-            "1d_k45_0.74": (alpha_sweep(case, StructureKind.BEAM, alphas, k45_scale=PAPER_BEND_TWIST_CORRECTION), 24.7),
+            "3d": (
+                alpha_sweep(setup, StructuralModelKind.FOIL3D, alphas, level=level),
+                PAPER_BEND_TWIST_RATIOS["abaqus_3d"],
+            ),
+            "1d": (alpha_sweep(setup, StructuralModelKind.BEAM, alphas), PAPER_BEND_TWIST_RATIOS["abaqus_1d"]),
+            "1d_k45_0.74": (
+                alpha_sweep(setup, StructuralModelKind.BEAM, alphas, k45_scale=PAPER_BEND_TWIST_CORRECTION),
+                PAPER_BEND_TWIST_RATIOS["experiment"],
+            ),
         }
         for name, (sweep, reference) in sweeps.items():
             report.add_case(f"bend_twist_ratio_{name}", sweep.bend_twist_ratio(), reference, "deg/m")

@@ -14,7 +14,9 @@ benchmarks --quick). Commands are run through the installed console script ``foi
 listed, not errors), strings and booleans must be equal and numbers equal within ``rtol`` relative
 (default 1e-6: multithreaded solvers add in a varying order, and iterative solves carry that to
 about 1e-9 in the forces), except for what depends on when and where a run happened: timings,
-speed-ups and time ratios, memory, versions, paths, process ids and dates (`IGNORED`). It prints the
+speed-ups and time ratios, memory, versions, paths, process ids and dates (`IGNORED`), and the sweep
+cases' input keys (hashes that include the qualified names of the settings classes); numbers below
+`ROUND_OFF` on both sides count as equal. It prints the
 differences and, as its last line, one JSON object ``{"benchmark": "json_contract", ...}`` whose
 ``ratios.identical`` is 1 when nothing differs. Exit code 1 when something differs.
 """
@@ -38,7 +40,7 @@ IGNORED = re.compile(
     r"(^|\.)(time_s|wall_time_s|compute_wall_time_s|times?|durations?|speedup\w*|speed_up\w*|ratios|"
     r"peak_memory_mb|memory\w*|versions|git_commit|foilfsi_version|out|files|figures_files|summary_csv|"
     r"figures|path|paths|vtu|recording|source|started_at|finished_at|worker|attempts|pid|host|engine|"
-    r"local_directory|execution|budget|timings?|\w*_time\w*|\w*_s_per_\w*|\w*per_minute\w*)(\.|\[|$)"
+    r"local_directory|execution|budget|timings?|\w*_time\w*|\w*_s_per_\w*|\w*per_minute\w*|key)(\.|\[|$)"
 )
 
 
@@ -147,12 +149,19 @@ def _leaves(value: Any, path: str = "") -> Iterator[tuple[str, Any]]:
         yield path, value
 
 
+# Values both below this are round-off: the conservation errors of the transfers (~1e-16) and the backward
+# errors of the solves (~1e-18) change with the order of the sums, hence with threads.
+ROUND_OFF = 1e-12
+
+
 def _same(before: Any, after: Any, rtol: float) -> bool:
     if isinstance(before, bool) or isinstance(after, bool) or before is None or after is None:
         return before == after
     if isinstance(before, (int, float)) and isinstance(after, (int, float)):
         if math.isnan(before) or math.isnan(after):
             return math.isnan(before) and math.isnan(after)
+        if max(abs(before), abs(after)) < ROUND_OFF:
+            return True
         return abs(before - after) <= rtol * max(abs(before), abs(after)) or before == after
     return before == after
 

@@ -29,7 +29,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 from benchmarks.common import BenchmarkReport, parse_arguments
-from coupling.studies.section_convergence import CONVERGED_TOLERANCE, NEGLIGIBLE_COUPLING
+from foilfsi.studies.section_convergence import CONVERGED_TOLERANCE, NEGLIGIBLE_COUPLING
 
 FACTORS = (0.25, 0.5, 1.0, 2.0, 4.0)
 QUICK_FACTORS = (0.25, 0.5, 1.0, 2.0)
@@ -39,10 +39,11 @@ TERMS = {"EA": (0, 0), "GA2": (1, 1), "GA3": (2, 2), "GJ": (3, 3), "EI2": (4, 4)
 def analyze_level(factor: float) -> dict:
     """One mesh level of the default case (run in a child process)."""
     from beam1d.section import analyze, section_from_case
-    from hydrofoil import load_case
+    from foilfsi.setup import load_setup
 
-    case = load_case()
-    settings = case.section_mesh.refined(factor)
+    setup = load_setup()
+    case = setup.case
+    settings = setup.section_mesh.refined(factor)
     start = time.perf_counter()
     properties = analyze(section_from_case(case), settings)
     elapsed = time.perf_counter() - start
@@ -79,7 +80,9 @@ def _accuracy(report: BenchmarkReport) -> None:
         uniform_skin,
     )
     from beam1d.section.thin_walled import CLASSICAL_INDICES
-    from hydrofoil import Laminate, OrthotropicMaterial, Ply, SectionMeshSettings, isotropic_material, load_case
+    from beam1d.settings import SectionMeshSettings
+    from foilfsi.setup import load_setup
+    from hydrofoil import Laminate, OrthotropicMaterial, Ply, isotropic_material
 
     def becas_grid_mesh(grid: np.ndarray, stiffness: np.ndarray) -> object:
         ni, nj, _ = grid.shape
@@ -119,9 +122,9 @@ def _accuracy(report: BenchmarkReport) -> None:
     exact_gj = aluminium.g12 * np.pi / 2 * (0.3**4 - 0.1**4)
     report.add_case("chen2010_aluminium_tube_GJ", float(chen.stiffness[3, 3]), exact_gj, "N m^2")
 
-    case = load_case()
-    skin = section_from_case(case, include_core=False)
-    skin_properties = analyze(skin, case.section_mesh)
+    setup = load_setup()
+    skin = section_from_case(setup.case, include_core=False)
+    skin_properties = analyze(skin, setup.section_mesh)
     classical = np.linalg.inv(skin_properties.compliance[np.ix_(CLASSICAL_INDICES, CLASSICAL_INDICES)])
     closed = thin_walled_stiffness(skin).stiffness
     report.add_case("default_foil_skin_GJ_vs_bredt", float(classical[1, 1]), float(closed[1, 1]), "N m^2")
@@ -134,21 +137,25 @@ def clamp_variant(coarsening: float, length: float, n_elements: int, first_eleme
 
     from beam1d import beam_from_case, mid_chord_point, named_loads, solve_linear, station_response
     from beam1d.section import PrismSettings, analyze, end_compliance, mesh_section, section_from_case
-    from hydrofoil import BeamClamp, load_case, parse_load
+    from beam1d.settings import BeamClamp
+    from foilfsi.setup import load_setup
+    from hydrofoil import parse_load
 
-    case = load_case()
-    linear = dataclasses.replace(case.beam, nonlinear=False)
-    sections = analyze(section_from_case(case), case.section_mesh)
-    mesh = mesh_section(section_from_case(case), case.section_mesh.refined(coarsening))
+    setup = load_setup()
+    case = setup.case
+    linear = dataclasses.replace(setup.beam, nonlinear=False)
+    sections = analyze(section_from_case(case), setup.section_mesh)
+    mesh = mesh_section(section_from_case(case), setup.section_mesh.refined(coarsening))
     start = time.perf_counter()
     restraint = end_compliance(mesh, PrismSettings(length, n_elements, first_element))
     elapsed = time.perf_counter() - start
     point = mid_chord_point(case, case.station_y)
     responses = []
     for clamp in (BeamClamp.FREE_WARPING, BeamClamp.RESTRAINED_WARPING):
-        variant = case.replaced(beam=dataclasses.replace(linear, clamp=clamp))
-        beam = beam_from_case(variant, sections=sections, end_compliance=restraint)
-        station = station_response(solve_linear(beam, named_loads(beam, variant, parse_load("reference"))), 1.19, point)
+        beam = beam_from_case(
+            case, dataclasses.replace(linear, clamp=clamp), setup.section_mesh, sections=sections, end_compliance=restraint
+        )
+        station = station_response(solve_linear(beam, named_loads(beam, case, parse_load("reference"))), 1.19, point)
         responses.append((station.vertical_displacement, station.twist))
     (w_free, t_free), (w_held, t_held) = responses
     return {

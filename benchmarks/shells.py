@@ -7,7 +7,7 @@ pinched hemisphere with an 18 deg hole (0.094), twisted beam with both unit tip 
 5.424e-3), the laminated SS plates against the Navier series, the off-axis strip against the plate-beam
 closed form, the default foil's skin alone under a tip force against the beam of its section analysis
 (tip, measuring station and two inner stations). ``extra`` holds the convergence tables (with the observed order and Richardson
-extrapolation of `coupling.studies.gci` where the sequence is monotone) and a drilling-factor sweep.
+extrapolation of `foiltools.gci` where the sequence is monotone) and a drilling-factor sweep.
 
 Timing: frames + ABD + element matrices + sparse assembly of about 100k cells (triangles and
 quadrilaterals) of the foil laminate on a curved surface. Ratios: quadrilateral over triangle assembly
@@ -22,8 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from beam1d.settings import BeamClamp
 from benchmarks.common import BenchmarkReport, parse_arguments
-from coupling.studies.gci import grid_convergence
 from fem3d.shells import assemble_shell_stiffness, element_frames, shell_laminate_stiffness, solve_static
 from fem3d.shells.closed_forms import (
     navier_angle_ply_ss2,
@@ -43,7 +43,9 @@ from fem3d.shells.problems import (
     twisted_beam,
     twisted_beam_loads,
 )
-from hydrofoil import BeamClamp, Laminate, OrthotropicMaterial, Ply, laminate_stiffness, load_case
+from foilfsi.setup import load_setup
+from foiltools.gci import grid_convergence
+from hydrofoil import Laminate, OrthotropicMaterial, Ply, laminate_stiffness, load_case
 
 
 def _table(
@@ -125,11 +127,13 @@ def foil_skin_vs_beam(report: BenchmarkReport) -> dict[str, Any]:
     from fem3d.shells.problems import foil_skin_mesh
     from hydrofoil import parse_load
 
-    case = load_case()
-    section = analyze(section_from_case(case, include_core=False), case.section_mesh)
+    setup = load_setup()
+    case = setup.case
+    section = analyze(section_from_case(case, include_core=False), setup.section_mesh)
     # beam theory's free-warping clamp: the shell is held at both ends, the end compliance covers the root alone
-    skin_only = case.replaced(core=None, beam=dataclasses.replace(case.beam, clamp=BeamClamp.FREE_WARPING))
-    model = beam_from_case(skin_only, sections=section, k45_scale=1.0)
+    skin_only = case.replaced(core=None)
+    free_warping = dataclasses.replace(setup.beam, clamp=BeamClamp.FREE_WARPING)
+    model = beam_from_case(skin_only, free_warping, setup.section_mesh, sections=section, k45_scale=1.0)
     beam = solve_linear(model, named_loads(model, skin_only, parse_load("tip-force:1@0.25")))
     laminate = case.laminates["skin"]
     span = case.foil.span

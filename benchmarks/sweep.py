@@ -27,40 +27,40 @@ from benchmarks.common import BenchmarkReport, parse_arguments, timed
 
 
 def _scalars(record: dict[str, Any] | None) -> dict[str, Any]:
-    from coupling.sweeps.storage import flatten_scalars
+    from foilfsi.sweeps.storage import flatten_scalars
 
     if record is None or record.get("status") != "done":
         return {"status": None if record is None else record.get("status")}
     return {k: v for k, v in flatten_scalars(record["result"]).items() if not k.startswith("time_s")}
 
 
-def quick_case(case: Any) -> Any:
-    """The case on coarser panel meshes and beam (a few seconds per FSI case)."""
-    return case.replaced(
-        bem=dataclasses.replace(case.bem, chordwise_panels=40, spanwise_panels=12),
-        free_surface=dataclasses.replace(case.free_surface, streamwise_panels=60, spanwise_panels=16),
-        beam=dataclasses.replace(case.beam, n_elements=20),
+def quick_setup(setup: Any) -> Any:
+    """The setup on coarser panel meshes and beam (a few seconds per FSI case)."""
+    return setup.replaced(
+        bem=dataclasses.replace(setup.bem, chordwise_panels=40, spanwise_panels=12),
+        free_surface=dataclasses.replace(setup.free_surface, streamwise_panels=60, spanwise_panels=16),
+        beam=dataclasses.replace(setup.beam, n_elements=20),
     )
 
 
 def main(argv: list[str] | None = None) -> dict:
     """Run the benchmark and print the JSON contract as the last line."""
     arguments = parse_arguments(__doc__.splitlines()[0], argv)
-    from coupling.fsi import StructureKind
-    from coupling.sweeps import LocalClusterEngine, SerialEngine, Sweep, run_sweep
-    from coupling.sweeps.fsi import run_fsi_case
-    from hydrofoil import load_case
+    from coupling.interfaces import StructuralModelKind
+    from foilfsi.setup import load_setup
+    from foilfsi.sweeps import LocalClusterEngine, SerialEngine, Sweep, run_sweep
+    from foilfsi.sweeps.fsi import run_fsi_case
 
-    case = load_case()
+    setup = load_setup()
     if arguments.quick:
-        case, alphas, speeds = quick_case(case), (0.0, 4.0), (0.8, 1.2)
+        setup, alphas, speeds = quick_setup(setup), (0.0, 4.0), (0.8, 1.2)
     else:
         alphas, speeds = (0.0, 2.0, 4.0), (0.8, 1.2)
     report = BenchmarkReport("sweep")
     outcomes = {}
     with tempfile.TemporaryDirectory(prefix="foilfsi-sweep-benchmark-") as scratch:
         for name, engine in (("serial", SerialEngine()), ("2_workers", LocalClusterEngine(workers=2))):
-            sweep = Sweep(case, alphas, speeds, (2.76,), StructureKind.BEAM, out_dir=Path(scratch) / name)
+            sweep = Sweep(setup, alphas, speeds, (2.76,), StructuralModelKind.BEAM, out_dir=Path(scratch) / name)
             with timed(report.time_s, name):
                 outcome = run_sweep(sweep, run_fsi_case, engine=engine, progress=False, figures=False)
             outcomes[name] = outcome

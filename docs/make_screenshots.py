@@ -5,7 +5,7 @@
 With ``--compare DIR`` (``--suite DIR``) it takes the recording of an earlier ``foilfsi compare``
 (``foilfsi compare --suite``) run in DIR; otherwise it runs the command first, into a temporary folder
 (``--quick`` runs the quick variants: minutes instead of half an hour for the suite). The screenshots are
-taken by the real viewer, headless (`coupling.viewer.HeadlessViewer`; it needs a Vulkan driver, e.g.
+taken by the real viewer, headless (`foilfsi.viewer.HeadlessViewer`; it needs a Vulkan driver, e.g.
 ``apt-get install -y mesa-vulkan-drivers``), and written to docs/compare_recording.png and
 docs/suite_recording.png. The script exits 1 if the viewer logs an error for either file.
 """
@@ -24,7 +24,7 @@ DOCS = Path(__file__).resolve().parent
 def _recording(folder: Path | None, name: str, command: list[str], scratch: Path) -> Path:
     if folder is None:
         folder = scratch / name.removesuffix(".rrd")
-        subprocess.run([sys.executable, "-m", "coupling.cli", *command, "--out", str(folder)], check=True)
+        subprocess.run([sys.executable, "-m", "foilfsi.cli", *command, "--out", str(folder)], check=True)
     path = folder / name
     if not path.is_file():
         raise SystemExit(f"make_screenshots: no {name} in {folder}")
@@ -37,7 +37,7 @@ def main() -> int:
     parser.add_argument("--suite", type=Path, default=None, metavar="DIR", help="output folder of compare --suite")
     parser.add_argument("--quick", action="store_true", help="run the quick variants when a folder is not given")
     args = parser.parse_args()
-    from coupling.viewer import HeadlessViewer, vulkan_available
+    from foilfsi.viewer import HeadlessViewer, vulkan_available
 
     if not vulkan_available():
         print("make_screenshots: no Vulkan driver; install one, e.g. apt-get install -y mesa-vulkan-drivers")

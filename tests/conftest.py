@@ -42,7 +42,7 @@ def reduced_case_file(folder: Path) -> Path:
 @pytest.fixture(scope="session")
 def reduced_compare(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
     """``foilfsi compare --mesh coarse --alpha 0,4`` on the reduced case: (output directory, compare.json)."""
-    from coupling.cli import main
+    from foilfsi.cli import main
 
     folder = tmp_path_factory.mktemp("compare")
     out = folder / "out"
@@ -79,7 +79,7 @@ def rrd_verify(tmp_path: Path):
 
 @pytest.fixture(scope="session")
 def headless_viewer():
-    """The real rerun viewer, headless (`coupling.viewer.HeadlessViewer`), shared by the session.
+    """The real rerun viewer, headless (`foilfsi.viewer.HeadlessViewer`), shared by the session.
 
     It needs a Vulkan driver: without a GPU, Mesa's software one (``apt-get install -y
     mesa-vulkan-drivers``, which .ci/run installs when apt is there). Without one the viewer cannot
@@ -87,7 +87,7 @@ def headless_viewer():
     """
     import sys
 
-    from coupling.viewer import HeadlessViewer, vulkan_available
+    from foilfsi.viewer import HeadlessViewer, vulkan_available
 
     if not Path(sys.executable).with_name("rerun").exists():
         pytest.skip("the rerun viewer is not installed next to this python")

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from coupling import record
+from foilfsi import recording
 
 
 def check_convergence_recording(
@@ -31,17 +31,17 @@ def check_convergence_recording(
         values = np.asarray(quantity["values"], dtype=float)
         order = quantity.get("observed_order", math.nan)
         reference = quantity["extrapolated"] if math.isfinite(order) else values[-1]
-        sizes, logged = record.read_series(path, entity, timeline=timeline)
+        sizes, logged = recording.read_series(path, entity, timeline=timeline)
         assert len(sizes) == len(values) and np.all(np.diff(sizes) > 0)
         np.testing.assert_allclose(
             logged, (100.0 * (values - reference) / abs(reference))[::-1], rtol=1e-12, atol=1e-13
         )
-    (summary,) = record.read_component(path, "/summary", "TextDocument:text")
+    (summary,) = recording.read_component(path, "/summary", "TextDocument:text")
     assert "array(" not in summary and "{'" not in summary and "## Levels" in summary
     parts = [
         part for chunk in RrdReader(path).store().stream().to_chunks() for part in str(chunk.entity_path).split("/")
     ]
     assert all(re.sub(r"[.\- ]", "_", part) == part for part in parts if not part.startswith("__"))
-    views = record.read_blueprint_views(path)
+    views = recording.read_blueprint_views(path)
     assert not any(name.startswith("other quantities") for name in views)  # every quantity is in a named group
     return summary

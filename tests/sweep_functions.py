@@ -15,7 +15,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from hydrofoil import ConvergenceError, laminate_stiffness
+from foiltools.errors import ConvergenceError
+from hydrofoil import laminate_stiffness
 
 __all__ = ["cheap_fsi_case", "dying_once", "failing_above_three_degrees", "laminate_case", "slow_laminate_case"]
 

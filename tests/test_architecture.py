@@ -1,7 +1,11 @@
-"""Architecture rules of CONTRIBUTING.md and docs/architecture.md: the dependency direction and no heavy work at import.
+"""Architecture rules of CONTRIBUTING.md and docs/architecture.md: layers, cycles, sizes, light imports.
 
-hydrofoil <- beam1d, fem3d, bem <- coupling <- benchmarks. Solver packages never import each other or
-coupling; hydrofoil imports only numpy and scipy (and the standard library).
+foiltools <- hydrofoil <- beam1d, fem3d, bem <- coupling <- foilfsi <- benchmarks. A package imports
+only the packages below it (the solver packages never each other); `hydrofoil` and `foiltools` import
+only numpy and scipy (and optional solvers, each inside the function that uses it). No package has an
+import cycle between its own modules, lazy imports inside functions included. `coupling` is the FSI
+library, not the application: at most 15 % of the library's lines. No function is longer than 100
+lines.
 """
 
 from __future__ import annotations
@@ -14,8 +18,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-SOURCE = ROOT / "src"
-PACKAGES = ("foiltools", "hydrofoil", "beam1d", "fem3d", "bem", "coupling")
+PACKAGES = ("foiltools", "hydrofoil", "beam1d", "fem3d", "bem", "coupling", "foilfsi")
 ALLOWED = {
     "foiltools": {"foiltools"},
     "hydrofoil": {"foiltools", "hydrofoil"},
@@ -23,57 +26,157 @@ ALLOWED = {
     "fem3d": {"foiltools", "hydrofoil", "fem3d"},
     "bem": {"foiltools", "hydrofoil", "bem"},
     "coupling": {"foiltools", "hydrofoil", "beam1d", "fem3d", "bem", "coupling"},
+    "foilfsi": {"foiltools", "hydrofoil", "beam1d", "fem3d", "bem", "coupling", "foilfsi"},
 }
-HYDROFOIL_THIRD_PARTY = {"numpy", "scipy"}
-# optional sparse direct solvers of hydrofoil.sparse_solvers (shared by fem3d and the section's prism),
-# each imported inside a function and only when it is chosen: SuperLU (scipy) always works
-HYDROFOIL_OPTIONAL_SOLVERS = {"pypardiso", "sksparse", "sksparse_minimal"}
-# hydrofoil.machine reads the physical memory with os.sysconf; psutil only where that does not exist
-HYDROFOIL_OPTIONAL_MACHINE = {"psutil"}
+LIGHT_THIRD_PARTY = {"numpy", "scipy"}
+# foiltools' optional back ends, each imported inside the function that uses it: the sparse direct
+# solvers (SuperLU of scipy always works), psutil where os.sysconf cannot read the memory, gmsh
+OPTIONAL = {
+    "sparse_solvers.py": {"pypardiso", "sksparse", "sksparse_minimal"},
+    "machine.py": {"psutil"},
+    "gmsh_session.py": {"gmsh"},
+}
+MAX_FUNCTION_LINES = 100
+COUPLING_SHARE = 0.15
 
 
-def _imported_top_levels(path: Path) -> set[str]:
+def _python_files(package: str) -> list[Path]:
+    return sorted((ROOT / package).rglob("*.py"))
+
+
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imports(path: Path) -> set[str]:
+    """Every module a file imports, anywhere in it (module level or inside functions), fully qualified."""
     tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
     names: set[str] = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
-            names.update(alias.name.split(".")[0] for alias in node.names)
+            names.update(alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-            names.add(node.module.split(".")[0])
+            names.add(node.module)
+            names.update(f"{node.module}.{alias.name}" for alias in node.names)
     return names
+
+
+def _top_levels(path: Path) -> set[str]:
+    return {name.split(".")[0] for name in _imports(path)}
 
 
 @pytest.mark.parametrize("package", PACKAGES)
 def test_dependency_direction(package: str) -> None:
-    """No module of a package imports a project package it must not depend on."""
+    """No module of a package imports a project package it must not depend on (lazy imports included)."""
     offenders = []
-    for path in sorted((SOURCE / package).rglob("*.py")):
-        forbidden = (_imported_top_levels(path) & set(PACKAGES)) - ALLOWED[package]
+    for path in _python_files(package):
+        forbidden = (_top_levels(path) & set(PACKAGES)) - ALLOWED[package]
         if forbidden:
             offenders.append(f"{path.relative_to(ROOT)} imports {sorted(forbidden)}")
     assert not offenders, "\n".join(offenders)
 
 
-def test_hydrofoil_uses_numpy_and_scipy_only() -> None:
-    """The physical model stays light: standard library, numpy and scipy (plus the optional solvers)."""
+@pytest.mark.parametrize("package", ["foiltools", "hydrofoil"])
+def test_bottom_layers_use_numpy_and_scipy_only(package: str) -> None:
+    """The bottom layers stay light: the standard library, numpy and scipy (plus optional back ends)."""
     stdlib = set(sys.stdlib_module_names)
     offenders = []
-    for path in sorted((SOURCE / "hydrofoil").rglob("*.py")):
-        extra = _imported_top_levels(path) - stdlib - HYDROFOIL_THIRD_PARTY - {"hydrofoil", "__future__"}
-        if path.name == "sparse_solvers.py":
-            extra -= HYDROFOIL_OPTIONAL_SOLVERS
-        if path.name == "machine.py":
-            extra -= HYDROFOIL_OPTIONAL_MACHINE
+    for path in _python_files(package):
+        extra = _top_levels(path) - stdlib - LIGHT_THIRD_PARTY - ALLOWED[package] - {"__future__"}
+        extra -= OPTIONAL.get(path.name, set()) if package == "foiltools" else set()
         if extra:
             offenders.append(f"{path.relative_to(ROOT)} imports {sorted(extra)}")
     assert not offenders, "\n".join(offenders)
 
 
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components with more than one module (Tarjan), each sorted."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    found: list[list[str]] = []
+
+    def visit(node: str) -> None:
+        index[node] = low[node] = len(index)
+        stack.append(node)
+        on_stack.add(node)
+        for successor in graph[node]:
+            if successor not in index:
+                visit(successor)
+                low[node] = min(low[node], low[successor])
+            elif successor in on_stack:
+                low[node] = min(low[node], index[successor])
+        if low[node] == index[node]:
+            component = []
+            while True:
+                member = stack.pop()
+                on_stack.discard(member)
+                component.append(member)
+                if member == node:
+                    break
+            if len(component) > 1:
+                found.append(sorted(component))
+
+    for node in sorted(graph):
+        if node not in index:
+            visit(node)
+    return found
+
+
+@pytest.mark.parametrize("package", PACKAGES)
+def test_no_import_cycle_inside_a_package(package: str) -> None:
+    """The modules of a package import each other one way only, lazy imports included.
+
+    A package's ``__init__`` gathers the names of its modules; a module that imports the package
+    itself (``from coupling import X``) therefore closes a cycle through the ``__init__``.
+    """
+    modules = {_module_name(path): path for path in _python_files(package)}
+    graph: dict[str, set[str]] = {}
+    for name, path in modules.items():
+        targets = set()
+        for imported in _imports(path):
+            # ``from a.b import c``: the module a.b.c if it exists, else a.b
+            while imported and imported not in modules:
+                imported = imported.rpartition(".")[0]
+            if imported and imported != name:
+                targets.add(imported)
+        graph[name] = targets
+    cycles = _cycles(graph)
+    assert not cycles, "import cycles: " + "; ".join(" <-> ".join(cycle) for cycle in cycles)
+
+
+def _library_lines(package: str) -> int:
+    return sum(len(path.read_text(encoding="utf-8").splitlines()) for path in _python_files(package))
+
+
+def test_coupling_is_the_fsi_library_only() -> None:
+    """coupling holds the FSI library (interfaces, transfers, adapters, the loop): at most 15 % of the lines."""
+    library = {package: _library_lines(package) for package in PACKAGES}
+    share = library["coupling"] / sum(library.values())
+    assert share <= COUPLING_SHARE, f"coupling is {100 * share:.1f} % of the library's lines: {library}"
+
+
+def test_no_function_longer_than_100_lines() -> None:
+    """Every function outside tests/ reads in one screen or two: at most 100 lines, docstring included."""
+    long = []
+    for folder in (*PACKAGES, "benchmarks", "docs"):
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+            for node in ast.walk(tree):
+                if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                    length = node.end_lineno - node.lineno + 1
+                    if length > MAX_FUNCTION_LINES:
+                        long.append(f"{path.relative_to(ROOT)}:{node.lineno} {node.name} ({length} lines)")
+    assert not long, "\n".join(long)
+
+
 def test_import_is_light() -> None:
     """Importing every package and the CLI loads neither gmsh, rerun, numba nor dask (lazy imports)."""
     code = (
-        "import sys, foiltools, hydrofoil, beam1d, fem3d, bem, coupling, coupling.cli\n"
-        "coupling.cli.build_parser()\n"
+        "import sys, foiltools, hydrofoil, beam1d, fem3d, bem, coupling, foilfsi, foilfsi.cli\n"
+        "foilfsi.cli.build_parser()\n"
         "heavy = {'gmsh', 'rerun', 'numba', 'dask', 'distributed', 'matplotlib', 'skfem', 'meshio'}\n"
         "print(sorted(heavy & set(sys.modules)))\n"
     )

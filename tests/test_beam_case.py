@@ -18,8 +18,9 @@ from beam1d import (
     station_response,
 )
 from beam1d.section import analyze, bend_twist_corrected, section_from_case
+from beam1d.settings import BeamClamp, BeamSettings
 from beam_reference import closed_form_cantilever
-from hydrofoil import BeamClamp, BeamSettings, load_case, net_upward_force, parse_load
+from hydrofoil import load_case, net_upward_force, parse_load
 
 
 @pytest.fixture(scope="module")
@@ -101,11 +102,11 @@ def test_cli_structure_1d_record(case, section, capsys, tmp_path, monkeypatch) -
     bend-twist ratio. The section analysis is reused from the fixture (monkeypatched) to keep the
     test fast; the record's numbers must equal the direct API's (same code path; 1e-9: the command
     computes its own end compliance of the clamp, whose multithreaded sparse solve repeats to ~1e-11)."""
-    import beam1d.build
-    from coupling.cli import main
-    from coupling.commands.structure import _format
+    import beam1d.from_case
+    from foilfsi.cli import main
+    from foilfsi.commands.structure import _format
 
-    monkeypatch.setattr(beam1d.build, "_analysed_sections", lambda case, stations: ([section] * len(stations), 1.5))
+    monkeypatch.setattr(beam1d.from_case, "_analysed_sections", lambda case, stations: ([section] * len(stations), 1.5))
     vtu = tmp_path / "beam.vtu"
     code = main(["structure", "--model", "1d", "--load", "tip-force:10@0.25", "--json", "--vtu", str(vtu)])
     assert code == 0

@@ -18,7 +18,7 @@ from beam1d import (
 from beam1d.elements import element_constitutive, internal_forces, linear_element_stiffness, tangent_stiffness
 from beam1d.rotations import exp_map
 from beam_reference import I_VERTICAL, E, coupled_section, isotropic_section
-from hydrofoil.errors import ConvergenceError
+from foiltools.errors import ConvergenceError
 
 
 @pytest.mark.parametrize("predictor", [Predictor.CHAIN, Predictor.NEWTON])
@@ -195,7 +195,7 @@ def test_root_reaction_balances_the_loads_in_the_deformed_state() -> None:
 
 def test_non_convergence_raises_with_the_residual_history() -> None:
     """One Newton iteration and no bisection cannot solve a large-rotation problem: ConvergenceError
-    with one record per iteration (the contract of hydrofoil.errors)."""
+    with one record per iteration (the contract of foiltools.errors)."""
     model = straight_beam(1.0, 10, isotropic_section())
     loads = nodal_loads(model, -1, [0, 0, 10.0 * E * I_VERTICAL, 0, 0, 0])
     with pytest.raises(ConvergenceError) as caught:

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from convergence_recordings import check_convergence_recording
-from coupling.cli import main
+from foilfsi.cli import main
 
 
 @pytest.fixture(scope="module")

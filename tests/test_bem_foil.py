@@ -18,7 +18,8 @@ import pytest
 
 from bem import FlowSolver, foil_mesh, problem_from_case
 from bem.results import induced_drag, kutta_joukowski_force
-from hydrofoil import FlowCondition, FreeSurfaceModel, KuttaCondition, load_case
+from bem.settings import FreeSurfaceModel, KuttaCondition
+from hydrofoil import FlowCondition, load_case
 
 
 @pytest.fixture(scope="module")

@@ -20,7 +20,8 @@ import numpy as np
 import pytest
 
 from bem import FlowProblem, FlowSolver, FreeSurfaceGrid, free_surface_influence, problem_from_case, spheroid_mesh
-from hydrofoil import FlowCondition, FreeSurfaceModel, KernelBackend, load_case
+from bem.settings import FreeSurfaceModel, KernelBackend
+from hydrofoil import FlowCondition, load_case
 
 
 @pytest.fixture(scope="module")

@@ -25,7 +25,9 @@ from bem import (
     spanwise_stations,
     wake_mesh,
 )
-from hydrofoil import FlowCondition, FreeSurfaceModel, InputError, load_case
+from bem.settings import FreeSurfaceModel
+from foiltools.errors import InputError
+from hydrofoil import FlowCondition, load_case
 
 
 @pytest.fixture(scope="module")

@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from bem import FlowProblem, FlowSolver, bent_and_twisted_vertices, problem_from_case, sphere_mesh
-from hydrofoil import FlowCondition, FreeSurfaceModel, KernelBackend, KuttaCondition, load_case
+from bem.settings import FreeSurfaceModel, KernelBackend, KuttaCondition
+from hydrofoil import FlowCondition, load_case
 
 
 @pytest.fixture(scope="module")

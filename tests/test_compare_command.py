@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from coupling.cli import main
+from foilfsi.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def _environment(tmp_path: Path) -> dict[str, str]:
     return {
         **os.environ,
-        "PYTHONPATH": str(ROOT / "src"),
+        "PYTHONPATH": str(ROOT),
         "FOILFSI_PROGRESS": "plain",
         "MPLCONFIGDIR": str(tmp_path / "mpl"),
     }
@@ -75,7 +75,7 @@ def _start_compare(out: Path, tmp_path: Path) -> subprocess.Popen[str]:
     the child starts with the default disposition, as a terminal would give it.
     """
     return subprocess.Popen(
-        [sys.executable, "-m", "coupling.cli", "compare", "--quick", "--out", str(out)],
+        [sys.executable, "-m", "foilfsi.cli", "compare", "--quick", "--out", str(out)],
         env=_environment(tmp_path),
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -149,7 +149,7 @@ def test_progress_is_plain_lines_when_not_a_terminal() -> None:
     """Off a terminal the display is one line when a stage starts and one when it ends, with its time."""
     import io
 
-    from coupling.progress import StageProgress
+    from foilfsi.progress import StageProgress
 
     stream = io.StringIO()
     with StageProgress(2, "compare demo", stream=stream) as progress:

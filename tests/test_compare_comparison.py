@@ -1,4 +1,4 @@
-"""The comparison's post-processing (`coupling.studies.comparison`): exact on what has an exact answer.
+"""The comparison's post-processing (`foilfsi.studies.comparison`): exact on what has an exact answer.
 
 - The rigid section fit (Kabsch 1976, orthogonal Procrustes) recovers any rigid motion exactly,
   finite rotations included, and reports the twist with the beam's definition (change of the chord
@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from coupling.studies.comparison import (
+from foilfsi.studies.comparison import (
     PAPER_BEND_TWIST_RATIOS,
     SurfaceState,
     bend_twist_ratio,
@@ -61,8 +61,9 @@ def test_spanwise_fit_of_the_reconstructed_beam_surface_equals_the_beam_station_
     """Beam under tip-force:100@0.25 (nonlinear): the fit of the rigid reconstructed sections gives the
     beam's station displacement and twist to round-off, at every station."""
     from beam1d import beam_from_case, displaced_points, named_loads, solve, station_response
-    from coupling.studies.compare_models import mid_chord_points, spanwise_stations, surface_grid
-    from hydrofoil import MeshLevel, parse_load
+    from fem3d.settings import MeshLevel
+    from foilfsi.studies.compare_models import mid_chord_points, spanwise_stations, surface_grid
+    from hydrofoil import parse_load
 
     default = load_case(None)
     case = default.replaced(beam=dataclasses.replace(default.beam, n_elements=12))

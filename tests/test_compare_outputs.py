@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from coupling.studies.compare import OUTPUT_NAMES
-from coupling.studies.comparison import bend_twist_ratio
+from foilfsi.studies.compare import OUTPUT_NAMES
+from foilfsi.studies.comparison import bend_twist_ratio
 
 
 def test_every_file_is_written(reduced_compare: tuple[Path, dict]) -> None:

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from coupling.studies import suite
+from foilfsi.studies import suite
 from hydrofoil import laminate_stiffness, load_case
 
 
@@ -85,7 +85,7 @@ def test_one_case_suite_run_writes_the_summary(tmp_path: Path, headless_viewer) 
     """The suite on the reduced paper foil only: suite.json, suite.md and suite.rrd (which the rerun viewer
     opens without an error), a verdict."""
     from conftest import assert_opens_in_the_viewer, reduced_case_file
-    from coupling import record
+    from foilfsi import recording
 
     case_file = reduced_case_file(tmp_path)
     out = tmp_path / "suite"
@@ -97,7 +97,7 @@ def test_one_case_suite_run_writes_the_summary(tmp_path: Path, headless_viewer) 
     assert row["verdict"] in ("good", "marginal", "not good enough")
     assert stored["summary"]["conclusion"] and row["structure_speedup"] > 1.0
     assert "| reduced-naca0015 |" in (out / "suite.md").read_text()
-    (values,) = record.read_component(
+    (values,) = recording.read_component(
         out / "suite.rrd", "/summary/worst_difference_pct/station_displacement", "BarChart:values"
     )
     assert values[0] == pytest.approx(100 * row["worst_station_displacement"])

@@ -20,12 +20,12 @@ import pytest
 import beam1d
 from beam1d import straight_beam
 from beam1d.section import SectionProperties
+from beam1d.settings import BeamSettings
 from coupling.adapters.beam import BeamState, BeamStructure
 from coupling.interfaces import FluidLoads
 from coupling.transfer.cutting import polygon_geometry
 from coupling.transfer.forces import FaceForces, PointForces, SubfaceForces
 from foil_meshes import foil_surface, smooth_pressure
-from hydrofoil.settings import BeamSettings
 
 SPAN, CHORD, AXIS = 1.375, 0.25, np.array([0.093, 0.0])
 

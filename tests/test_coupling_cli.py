@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import pytest
 
-from coupling.cli import main
+from foilfsi.cli import main
 
 
 @pytest.mark.parametrize(

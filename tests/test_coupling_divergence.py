@@ -37,11 +37,12 @@ from scipy.optimize import brentq
 
 from beam1d import straight_beam
 from beam1d.section import SectionProperties
+from beam1d.settings import BeamSettings
 from coupling.adapters.beam import BeamStructure
 from coupling.loop import StaticDivergenceError, couple
+from coupling.settings import CouplingSettings, Relaxation
 from coupling.strip import StripTheory
 from coupling.transfer.forces import FaceForces
-from hydrofoil.settings import BeamSettings, CouplingSettings, Relaxation
 
 EI, GJ, SPAN, CHORD, SLOPE = 1000.0, 100.0, 1.375, 0.25, 2.0 * math.pi
 N_ELEMENTS = 40

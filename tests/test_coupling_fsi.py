@@ -43,7 +43,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from coupling.cli import main
+from bem.settings import FreeSurfaceModel
 from coupling.fsi import (
     PAPER_BEND_TWIST_CORRECTION,
     StructureKind,
@@ -54,9 +54,10 @@ from coupling.fsi import (
     run_fsi,
 )
 from coupling.transfer.idw import pressure_conservation
+from fem3d.settings import MeshLevel
 from foil_meshes import smooth_pressure
-from hydrofoil import MeshLevel, load_case
-from hydrofoil.settings import FreeSurfaceModel
+from foilfsi.cli import main
+from hydrofoil import load_case
 
 LEVEL_3D = MeshLevel.COARSE
 BEAM, FOIL3D = StructureKind.BEAM, StructureKind.FOIL3D

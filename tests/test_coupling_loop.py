@@ -23,10 +23,10 @@ import pytest
 
 from coupling.interfaces import FluidLoads, StationResponse, StructuralModel
 from coupling.loop import StaticDivergenceError, couple, dominant_eigenvalue
+from coupling.settings import CouplingSettings, Relaxation
 from coupling.strip import StripTheory
 from coupling.transfer.forces import FaceForces
-from hydrofoil.errors import ConvergenceError
-from hydrofoil.settings import CouplingSettings, Relaxation
+from foiltools.errors import ConvergenceError
 
 SPAN, CHORD, AXIS_X, OFFSET = 1.375, 0.25, 0.125, 0.05
 STIFFNESS = 40.0  # N m / rad

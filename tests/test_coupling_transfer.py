@@ -29,7 +29,7 @@ from coupling.transfer.forces import SubfaceForces
 from coupling.transfer.idw import InverseDistanceWeighting, pressure_conservation
 from coupling.transfer.rbf import RadialBasisTransfer, ThinPlateSpline, WendlandC2
 from foil_meshes import foil_surface, smooth_pressure
-from hydrofoil.errors import InputError
+from foiltools.errors import InputError
 
 SPAN, CHORD = 1.375, 0.25
 

@@ -173,7 +173,7 @@ def _missing_columns(path: Path, columns: list[str]) -> list[str]:
 def test_documented_keys_are_in_the_real_output(
     run: str, docs_case_file: str, tmp_path: Path, capsys: pytest.CaptureFixture, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from coupling.cli import main
+    from foilfsi.cli import main
 
     out = tmp_path / "out"
 
@@ -186,7 +186,7 @@ def test_documented_keys_are_in_the_real_output(
     if argv[0] == "sweep":
         pytest.importorskip("distributed")
     if "--suite" in argv:  # the suite runs its own embedded cases: here the coarsened one only
-        from coupling.studies import suite
+        from foilfsi.studies import suite
 
         monkeypatch.setattr(suite, "run_suite", functools.partial(suite.run_suite, cases=[docs_case_file]))
         monkeypatch.setattr(suite, "stage_count", functools.partial(suite.stage_count, cases=[docs_case_file]))

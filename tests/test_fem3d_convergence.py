@@ -13,7 +13,7 @@ import sys
 from importlib import resources
 
 from convergence_recordings import check_convergence_recording
-from coupling.studies.gci import grid_convergence
+from foiltools.gci import grid_convergence
 
 
 def test_convergence_command_writes_json_and_png(tmp_path, headless_viewer):
@@ -29,7 +29,7 @@ def test_convergence_command_writes_json_and_png(tmp_path, headless_viewer):
     command = [
         sys.executable,
         "-m",
-        "coupling.cli",
+        "foilfsi.cli",
         "convergence",
         "fem3d",
         "--case",

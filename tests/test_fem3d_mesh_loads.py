@@ -31,7 +31,8 @@ from fem3d import (
     tetrahedron_volumes,
 )
 from fem3d.model import reference_condition
-from hydrofoil import Fem3dMeshSizes, MeshLevel, OrthotropicMaterial, SolidElement, load_case
+from fem3d.settings import Fem3dMeshSizes, MeshLevel, SolidElement
+from hydrofoil import OrthotropicMaterial, load_case
 
 
 @pytest.fixture(scope="module")

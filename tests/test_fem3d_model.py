@@ -23,18 +23,10 @@ import numpy as np
 import pytest
 
 from fem3d import build_foil_model, fit_section_motion, foil_mesh
-from hydrofoil import (
-    InputError,
-    Laminate,
-    MeshLevel,
-    Ply,
-    Skin,
-    SkinRegion,
-    SparseSolver,
-    isotropic_material,
-    load_case,
-    parse_load,
-)
+from fem3d.settings import MeshLevel
+from foiltools.errors import InputError
+from foiltools.sparse_solvers import SparseSolver
+from hydrofoil import Laminate, Ply, Skin, SkinRegion, isotropic_material, load_case, parse_load
 
 TIP_FORCE = parse_load("tip-force:100@0.25")
 
@@ -171,7 +163,7 @@ def test_cli_structure_3d_json_and_vtu(tmp_path):
     import meshio
 
     vtu = tmp_path / "foil.vtu"
-    command = [sys.executable, "-m", "coupling.cli", "structure", "--model", "3d", "--load", "tip-torque:5"]
+    command = [sys.executable, "-m", "foilfsi.cli", "structure", "--model", "3d", "--load", "tip-torque:5"]
     result = subprocess.run([*command, "--mesh", "coarse", "--json", "--vtu", str(vtu)], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     record = json.loads(result.stdout)

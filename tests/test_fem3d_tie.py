@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 
 from fem3d import build_foil_model, foil_mesh
-from hydrofoil import Fem3dMeshSizes, MeshLevel, load_case, parse_load
+from fem3d.settings import Fem3dMeshSizes, MeshLevel
+from hydrofoil import load_case, parse_load
 
 OMEGA = np.array([2e-3, -1e-3, 3e-3])
 TRANSLATION = np.array([1e-3, -2e-3, 0.5e-3])

@@ -24,8 +24,10 @@ import dataclasses
 import pytest
 
 from beam1d import beam_from_case, mid_chord_point, named_loads, solve, station_response
+from beam1d.settings import BeamClamp
 from fem3d import build_foil_model
-from hydrofoil import BeamClamp, MeshLevel, RootClamp, load_case, parse_load
+from fem3d.settings import MeshLevel, RootClamp
+from hydrofoil import load_case, parse_load
 
 LOADS = ("reference", "tip-force:100@0.25", "tip-torque:5")
 

@@ -15,8 +15,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from coupling.cli import main
-from hydrofoil import AngleReference, InputError, MeshLevel, load_case, parse_case
+from fem3d.settings import MeshLevel
+from foilfsi.cli import main
+from foiltools.errors import InputError
+from hydrofoil import AngleReference, load_case, parse_case
 from hydrofoil.case import embedded_case_names
 
 DEFAULT_TEXT = (resources.files("hydrofoil") / "cases" / "ifremer-naca0015.toml").read_text(encoding="utf-8")
@@ -232,7 +234,7 @@ def test_cli_process_exit_code_and_no_traceback(tmp_path: Path) -> None:
     path = tmp_path / "bad.toml"
     path.write_text(DEFAULT_TEXT.replace("span_m = 1.375", 'span_m = "long"'), encoding="utf-8")
     result = subprocess.run(
-        [sys.executable, "-m", "coupling.cli", "case", "show", "--case", str(path)], capture_output=True, text=True
+        [sys.executable, "-m", "foilfsi.cli", "case", "show", "--case", str(path)], capture_output=True, text=True
     )
     assert result.returncode == 2
     assert "Traceback" not in result.stderr

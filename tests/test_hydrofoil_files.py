@@ -1,4 +1,4 @@
-"""Atomic result files (hydrofoil.files)."""
+"""Atomic result files (foiltools.files)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from hydrofoil.errors import InputError
-from hydrofoil.files import atomic_path, ensure_writable_directory, write_json_atomically, write_text_atomically
+from foiltools.errors import InputError
+from foiltools.files import atomic_path, ensure_writable_directory, write_json_atomically, write_text_atomically
 
 
 def test_interrupted_write_leaves_the_previous_file_and_no_temporary(tmp_path: Path) -> None:

@@ -14,8 +14,8 @@ import math
 import numpy as np
 import pytest
 
+from foiltools.errors import InputError
 from hydrofoil import FlowCondition, Foil, Profile, load_case, naca_profile, net_upward_force, section_summary
-from hydrofoil.errors import InputError
 
 COEFFICIENTS = (0.2969, -0.1260, -0.3516, 0.2843, -0.1036)
 POWERS = (0.5, 1.0, 2.0, 3.0, 4.0)

@@ -22,9 +22,11 @@ from pathlib import Path
 
 import pytest
 
-from coupling.cli import main
-from hydrofoil import InputError, MeshLevel, load_case
-from hydrofoil.machine import SizeEstimate, check_fits, usable_memory_bytes
+from fem3d.settings import MeshLevel
+from foilfsi.cli import main
+from foiltools.errors import InputError
+from foiltools.machine import SizeEstimate, check_fits, usable_memory_bytes
+from hydrofoil import load_case
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_TEXT = (resources.files("hydrofoil") / "cases" / "ifremer-naca0015.toml").read_text(encoding="utf-8")
@@ -164,11 +166,11 @@ def test_size_refusals_from_the_command_line(tmp_path, command, replacements, ap
     """The real command: exit 2 and one line (the timeout turns a hang into a failure, it times nothing)."""
     path = case_file(tmp_path, *replacements, append=append)
     result = subprocess.run(
-        [sys.executable, "-m", "coupling.cli", *command, "--case", str(path)],
+        [sys.executable, "-m", "foilfsi.cli", *command, "--case", str(path)],
         capture_output=True,
         text=True,
         timeout=300,
-        env={**os.environ, "PYTHONPATH": str(ROOT / "src")},
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
     )
     assert result.returncode == 2, result.stderr
     assert result.stdout == "" and result.stderr.count("\n") == 1 and field in result.stderr
@@ -176,8 +178,8 @@ def test_size_refusals_from_the_command_line(tmp_path, command, replacements, ap
 
 def test_the_default_case_fits_every_command() -> None:
     """The estimates of the embedded default case, at its finest levels, pass the checks (no false refusal)."""
-    from coupling.sizes import check_run, check_section_levels
-    from coupling.studies.section_convergence import DEFAULT_FACTORS
+    from foilfsi.sizes import check_run, check_section_levels
+    from foilfsi.studies.section_convergence import DEFAULT_FACTORS
 
     case = load_case()
     check_section_levels(case, [case.section_mesh.refined(factor) for factor in DEFAULT_FACTORS])
@@ -227,7 +229,7 @@ def test_foil_mesh_estimate_matches_gmsh_and_the_model() -> None:
 def test_panel_counts_of_the_estimate_are_those_of_the_problem() -> None:
     """The unknowns of the panel system are counted exactly (foil panels with the caps, free surface)."""
     from bem import estimate_flow_problem, problem_from_case
-    from hydrofoil import FreeSurfaceModel
+    from bem.settings import FreeSurfaceModel
 
     case = load_case()
     for model in (FreeSurfaceModel.NEUMANN_KELVIN, FreeSurfaceModel.RIGID_LID):
@@ -237,11 +239,11 @@ def test_panel_counts_of_the_estimate_are_those_of_the_problem() -> None:
         assert estimate_flow_problem(case, model).size.startswith(f"{unknowns:,} unknowns")
 
 
-# --- hydrofoil.machine -------------------------------------------------------------------------------
+# --- foiltools.machine -------------------------------------------------------------------------------
 
 
 def test_usable_memory_is_capped_by_the_cgroup_limit(monkeypatch) -> None:
-    import hydrofoil.machine as machine
+    import foiltools.machine as machine
 
     physical = machine._physical_memory_bytes()
     assert 0 < usable_memory_bytes() <= physical
@@ -307,7 +309,7 @@ def test_sweep_step_too_small_to_count_is_refused(tmp_path, capsys) -> None:
 
 @pytest.fixture
 def no_compare_run(monkeypatch: pytest.MonkeyPatch) -> None:
-    import coupling.studies.compare as compare
+    import foilfsi.studies.compare as compare
 
     def refuse(*args: object, **kwargs: object) -> None:
         raise AssertionError("the comparison started before the output folder was checked")

@@ -1,6 +1,6 @@
-"""The mesh-convergence recording (`coupling.record.record_convergence`) read back with `rerun.chunk.RrdReader`.
+"""The mesh-convergence recording (`foilfsi.recording.record_convergence`) read back with `rerun.chunk.RrdReader`.
 
-The study records here are built with `coupling.studies.gci.grid_convergence` from closed-form
+The study records here are built with `foiltools.gci.grid_convergence` from closed-form
 level values: f(h) = f0 (1 + c (h / h_fine)^2) on sizes halved at every level converges with order 2
 to f0, so the Richardson extrapolation is f0 and the plotted difference of level i is exactly
 100 c (h_i / h_fine)^2 % (sign of c); a quantity whose last changes alternate in sign has no observed
@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from coupling import record
-from coupling.studies.gci import grid_convergence
+from foilfsi import recording
+from foiltools.gci import grid_convergence
 
 SIZES = np.array([4e-3, 2e-3, 1e-3, 0.5e-3])  # m, refinement ratio 2
 TIMELINE = "element size (µm)"
@@ -48,15 +48,15 @@ def study_record() -> dict:
     return {"study": "section", "case": "closed-form", "quantities": quantities}
 
 
-def layout() -> record.ConvergenceLayout:
-    return record.ConvergenceLayout(
+def layout() -> recording.ConvergenceLayout:
+    return recording.ConvergenceLayout(
         title="Closed-form convergence",
         sizes=tuple(SIZES),
         size_timeline=TIMELINE,
         size_scale=1e6,
         groups=(
-            record.QuantityGroup("stiffness", {"K11": "K11 EA", "K13": "K13"}),
-            record.QuantityGroup("coupling terms", {"K45": "K45 (bend-twist)", "K16": "K16"}),
+            recording.QuantityGroup("stiffness", {"K11": "K11 EA", "K13": "K13"}),
+            recording.QuantityGroup("coupling terms", {"K45": "K45 (bend-twist)", "K16": "K16"}),
         ),
         level_rows=tuple({"level": i, "element (mm)": 1e3 * h, "elements": 100 * 4**i} for i, h in enumerate(SIZES)),
         notes=("Converged level: 2.",),
@@ -67,7 +67,7 @@ def layout() -> record.ConvergenceLayout:
 def convergence_recording(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
     path = tmp_path_factory.mktemp("convergence") / "section_convergence.rrd"
     study = study_record()
-    outcome = record.record_convergence(study, path, layout=layout())
+    outcome = recording.record_convergence(study, path, layout=layout())
     assert outcome.written and outcome.path == path
     return path, study
 
@@ -89,7 +89,7 @@ def test_plotted_series_are_the_differences_to_the_richardson_value_in_percent(c
     path, study = convergence_recording
     for name, group in (("K11", "stiffness"), ("K45", "coupling_terms")):
         f0, c = SECOND_ORDER[name]
-        sizes_um, logged = record.read_series(path, f"/convergence/difference/{group}/{name}", timeline=TIMELINE)
+        sizes_um, logged = recording.read_series(path, f"/convergence/difference/{group}/{name}", timeline=TIMELINE)
         np.testing.assert_array_equal(sizes_um, [500, 1000, 2000, 4000])  # read back sorted by the size
         expected = 100.0 * c * np.sign(f0) * (SIZES[::-1] / SIZES[-1]) ** 2
         np.testing.assert_allclose(logged, expected, rtol=0.0, atol=1e-9)
@@ -97,14 +97,14 @@ def test_plotted_series_are_the_differences_to_the_richardson_value_in_percent(c
         quantity = study["quantities"][name]
         from_record = 100.0 * (np.array(quantity["values"]) - quantity["extrapolated"]) / abs(quantity["extrapolated"])
         np.testing.assert_allclose(logged, from_record[::-1], rtol=1e-12, atol=0.0)
-        (extrapolated,) = record.read_component(path, f"/convergence/difference/{group}/{name}", "reference_value")
+        (extrapolated,) = recording.read_component(path, f"/convergence/difference/{group}/{name}", "reference_value")
         assert float(extrapolated[0]) == quantity["extrapolated"]
 
 
 def test_a_quantity_without_observed_order_is_plotted_against_its_finest_value(convergence_recording) -> None:
     path, study = convergence_recording
     assert np.isnan(study["quantities"]["K16"]["observed_order"])
-    sizes_um, logged = record.read_series(path, "/convergence/difference/coupling_terms/K16", timeline=TIMELINE)
+    sizes_um, logged = recording.read_series(path, "/convergence/difference/coupling_terms/K16", timeline=TIMELINE)
     np.testing.assert_array_equal(sizes_um, [500, 1000, 2000, 4000])
     # exact: (0.95 - 1) / 1 etc. in binary floating point, one rounding each
     np.testing.assert_allclose(logged, [0.0, -5.0, 10.0, 0.0], rtol=0.0, atol=1e-12)
@@ -112,7 +112,7 @@ def test_a_quantity_without_observed_order_is_plotted_against_its_finest_value(c
 
 def test_gci_series_are_the_record_gci_of_each_level_in_percent(convergence_recording) -> None:
     path, study = convergence_recording
-    sizes_um, logged = record.read_series(path, "/convergence/gci/stiffness/K11", timeline=TIMELINE)
+    sizes_um, logged = recording.read_series(path, "/convergence/gci/stiffness/K11", timeline=TIMELINE)
     np.testing.assert_array_equal(sizes_um, [500, 1000, 2000])  # every level but the coarsest
     np.testing.assert_array_equal(logged, 100.0 * np.array(study["quantities"]["K11"]["gci_levels"])[::-1])
 
@@ -125,16 +125,16 @@ def test_symmetry_zeros_are_not_plotted_and_each_plot_has_the_h0_marker(converge
         f"/convergence/{kind}/{group}/{name}"
         for kind in ("difference", "gci")
         for group, names in (("stiffness", ["K11"]), ("coupling_terms", ["K45", "K16"]))
-        for name in [*names, record.LIMIT_ENTITY]
+        for name in [*names, recording.LIMIT_ENTITY]
     }
-    sizes_um, logged = record.read_series(path, f"/convergence/difference/stiffness/{record.LIMIT_ENTITY}", TIMELINE)
+    sizes_um, logged = recording.read_series(path, f"/convergence/difference/stiffness/{recording.LIMIT_ENTITY}", TIMELINE)
     np.testing.assert_array_equal(sizes_um, [0])
     np.testing.assert_array_equal(logged, [0.0])
 
 
 def test_blueprint_groups_differences_over_gci_beside_the_summary(convergence_recording) -> None:
     path, _ = convergence_recording
-    views = record.read_blueprint_views(path)
+    views = recording.read_blueprint_views(path)
     assert views == {
         "stiffness: difference to reference (%)": ("TimeSeries", "/convergence/difference/stiffness"),
         "stiffness: GCI (%)": ("TimeSeries", "/convergence/gci/stiffness"),
@@ -142,13 +142,13 @@ def test_blueprint_groups_differences_over_gci_beside_the_summary(convergence_re
         "coupling terms: GCI (%)": ("TimeSeries", "/convergence/gci/coupling_terms"),
         "Summary": ("TextDocument", "/summary"),
     }
-    containers = record.read_blueprint_containers(path)
+    containers = recording.read_blueprint_containers(path)
     assert ("vertical", "stiffness", ["stiffness: difference to reference (%)", "stiffness: GCI (%)"]) in containers
 
 
 def test_summary_is_markdown_tables_without_python_reprs(convergence_recording) -> None:
     path, study = convergence_recording
-    (summary,) = record.read_component(path, "/summary", "TextDocument:text")
+    (summary,) = recording.read_component(path, "/summary", "TextDocument:text")
     assert "array(" not in summary and "{'" not in summary and "[[" not in summary
     assert "| level | element (mm) | elements |" in summary and "| 3 | 0.5 | 6400 |" in summary
     assert (
@@ -173,30 +173,30 @@ def test_entity_names_stay_unique_after_rerun_normalisation(convergence_recordin
     parts = [p.split("/") for p in entity_paths(path)]
     assert all(rerun_normalised(part) == part for parts_of_path in parts for part in parts_of_path)
     fem3d_names = ["tip-force:100@0.25/twist_deg", "tip-force:100@0.25/vertical_displacement_m", "reference/twist_deg"]
-    made = [record.entity_name(name) for name in fem3d_names]
+    made = [recording.entity_name(name) for name in fem3d_names]
     assert len({rerun_normalised(name) for name in made}) == len(fem3d_names)
 
     study = grid_convergence(SIZES, second_order_values(1.0, 1e-2)).as_dict()
     colliding = {"study": "fem3d", "quantities": {"tip-force/twist": study, "tip_force.twist": study}}
     target = tmp_path / "colliding.rrd"
     with pytest.raises(ValueError, match="collide"):
-        record.record_convergence(colliding, target, layout=layout())
+        recording.record_convergence(colliding, target, layout=layout())
     assert list(tmp_path.iterdir()) == []
 
 
 def test_sizes_rounded_too_coarsely_are_refused(tmp_path: Path) -> None:
-    coarse = record.ConvergenceLayout(title="t", sizes=(4.2e-3, 2.1e-3, 1.05e-3), size_timeline="mm", size_scale=1e3)
+    coarse = recording.ConvergenceLayout(title="t", sizes=(4.2e-3, 2.1e-3, 1.05e-3), size_timeline="mm", size_scale=1e3)
     study = {"quantities": {"q": grid_convergence(coarse.sizes, [1.3, 1.1, 1.0]).as_dict()}}
     with pytest.raises(ValueError, match="size_scale"):
-        record.record_convergence(study, tmp_path / "coarse.rrd", layout=coarse)
+        recording.record_convergence(study, tmp_path / "coarse.rrd", layout=coarse)
 
 
 def test_without_layout_the_sizes_come_from_the_quantities(tmp_path: Path) -> None:
     study = grid_convergence(SIZES, second_order_values(2.0, 1e-2))
     path = tmp_path / "plain.rrd"
-    record.record_convergence({"study": "plain", "quantities": {"twist": study.as_dict()}}, path)
+    recording.record_convergence({"study": "plain", "quantities": {"twist": study.as_dict()}}, path)
     timeline = "mesh size (x 1e-06)"  # the smallest size 5e-4 needs 1e6 to round within 0.5 %
-    sizes, logged = record.read_series(path, "/convergence/difference/other_quantities/twist", timeline=timeline)
+    sizes, logged = recording.read_series(path, "/convergence/difference/other_quantities/twist", timeline=timeline)
     np.testing.assert_array_equal(sizes, [500, 1000, 2000, 4000])
     np.testing.assert_allclose(logged, 1.0 * (SIZES[::-1] / SIZES[-1]) ** 2, rtol=0.0, atol=1e-9)
 

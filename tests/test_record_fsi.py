@@ -1,4 +1,4 @@
-"""The recording layer (`coupling.record`) read back with `rerun.chunk.RrdReader`.
+"""The recording layer (`foilfsi.recording`) read back with `rerun.chunk.RrdReader`.
 
 These tests check the RECORDING itself, so they feed it a surface built from the real foil geometry
 (the embedded case's NACA0015 sections) moved by a known rigid-section field (a cantilever bending
@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from coupling import record
+from foilfsi import recording
 from hydrofoil import load_case
 
 TIP_DEFLECTION = 0.04  # m, a plausible tip deflection of the default foil under 4 deg of incidence
@@ -90,14 +90,14 @@ def fsi_recording(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict,
         "time_s": {"total": 12.5},
     }
     fields = {
-        "surface": {"vertices": vertices, "triangles": record.triangulated(quads), "displacement": displacement},
+        "surface": {"vertices": vertices, "triangles": recording.triangulated(quads), "displacement": displacement},
         "centreline": np.column_stack([np.full(9, 0.11), np.linspace(0, 1.375, 9), np.zeros(9)]),
         "panels": {"vertices": vertices + displacement, "faces": quads, "pressure": pressure},
         "free_surface": {"vertices": fs_vertices, "faces": np.array([[0, 1, 2, 3]]), "elevation": np.array([0.002])},
     }
     path = tmp_path_factory.mktemp("record") / "fsi.rrd"
     properties = {"case": {"name": case.name, "chord_m": case.foil.chord}, "versions": {"numpy": np.__version__}}
-    outcome = record.record_fsi(result, path, properties=properties, fields=fields)
+    outcome = recording.record_fsi(result, path, properties=properties, fields=fields)
     assert outcome.written and outcome.path == path
     return path, result, fields
 
@@ -105,11 +105,11 @@ def fsi_recording(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict,
 def test_tip_series_equals_the_history(fsi_recording) -> None:
     """The logged tip displacement (mm) on the iteration timeline is the result's history, exactly."""
     path, result, _ = fsi_recording
-    iterations, tip_mm = record.read_series(path, "/fsi/history/tip_displacement_mm/tip_displacement_m")
+    iterations, tip_mm = recording.read_series(path, "/fsi/history/tip_displacement_mm/tip_displacement_m")
     expected = [1e3 * np.linalg.norm(row["tip_displacement_m"]) for row in result["history"]]
     np.testing.assert_array_equal(iterations, [row["iteration"] for row in result["history"]])
     np.testing.assert_allclose(tip_mm, expected, rtol=1e-15)
-    _, eps_f = record.read_series(path, "/fsi/history/residual/eps_f")
+    _, eps_f = recording.read_series(path, "/fsi/history/residual/eps_f")
     np.testing.assert_allclose(eps_f, [row["eps_f"] for row in result["history"]], rtol=1e-15)
 
 
@@ -118,13 +118,13 @@ def test_surface_topology_is_static_and_logged_once(fsi_recording) -> None:
     path, _, fields = fsi_recording
     surface = fields["surface"]
     entity = "/fsi/structure/surface"
-    static_triangles = record.read_component(path, entity, "Mesh3D:triangle_indices", static=True)
-    temporal_triangles = record.read_component(path, entity, "Mesh3D:triangle_indices", static=False)
+    static_triangles = recording.read_component(path, entity, "Mesh3D:triangle_indices", static=True)
+    temporal_triangles = recording.read_component(path, entity, "Mesh3D:triangle_indices", static=False)
     assert len(static_triangles) == 1 and not temporal_triangles
     np.testing.assert_array_equal(static_triangles[0], surface["triangles"])
-    (positions,) = record.read_component(path, entity, "Mesh3D:vertex_positions", static=False)
+    (positions,) = recording.read_component(path, entity, "Mesh3D:vertex_positions", static=False)
     np.testing.assert_allclose(positions, surface["vertices"] + surface["displacement"], atol=1e-7)
-    (magnitude,) = record.read_component(path, entity, "displacement_m")
+    (magnitude,) = recording.read_component(path, entity, "displacement_m")
     np.testing.assert_allclose(magnitude, np.linalg.norm(surface["displacement"], axis=1), rtol=1e-15)
     # at the tip the nose-up twist lifts the leading edge above the bending deflection; the clamp is at rest
     y = surface["vertices"][:, 1]
@@ -135,12 +135,12 @@ def test_surface_topology_is_static_and_logged_once(fsi_recording) -> None:
 def test_pressure_faces_are_flat_coloured_with_values_stored(fsi_recording) -> None:
     """Per-panel pressure: one value per panel stored, the three corners of a triangle share a colour."""
     path, _, fields = fsi_recording
-    (pressure,) = record.read_component(path, "/fsi/flow/pressure", "pressure_pa")
+    (pressure,) = recording.read_component(path, "/fsi/flow/pressure", "pressure_pa")
     np.testing.assert_array_equal(pressure, fields["panels"]["pressure"])
-    (colours,) = record.read_component(path, "/fsi/flow/pressure", "Mesh3D:vertex_colors")
+    (colours,) = recording.read_component(path, "/fsi/flow/pressure", "Mesh3D:vertex_colors")
     per_triangle = np.asarray(colours).reshape(-1, 3)
     assert np.all(per_triangle[:, 0] == per_triangle[:, 1]) and np.all(per_triangle[:, 1] == per_triangle[:, 2])
-    (elevation,) = record.read_component(path, "/fsi/flow/free_surface", "elevation_m")
+    (elevation,) = recording.read_component(path, "/fsi/flow/free_surface", "elevation_m")
     np.testing.assert_array_equal(elevation, [0.002])
 
 
@@ -152,12 +152,12 @@ def test_blueprint_properties_and_summary(fsi_recording) -> None:
     (entry,) = reader.recordings()
     assert (entry.application_id, entry.recording_id) == ("foilfsi-fsi", "fsi-3d")
     assert len(reader.blueprints()) == 1
-    views = record.read_blueprint_views(path)
+    views = recording.read_blueprint_views(path)
     assert views["Deformed foil"] == ("3D", "/fsi/structure")
     assert views["Tip displacement (mm)"] == ("TimeSeries", "/fsi/history/tip_displacement_mm")
     columns = reader.store().schema().column_names_for(include_properties=True)
     assert "property:case:name" in columns and "property:versions:numpy" in columns
-    (summary,) = record.read_component(path, "/summary", "TextDocument:text")
+    (summary,) = recording.read_component(path, "/summary", "TextDocument:text")
     assert f"{result['cl']:.4f}" in summary and "| iterations | 6 |" in summary
 
 
@@ -174,9 +174,9 @@ def test_interrupted_recording_leaves_no_file(tmp_path: Path) -> None:
     target = tmp_path / "run.rrd"
     with (
         pytest.raises(KeyboardInterrupt),
-        record.open_recording(target, "interrupted", record.RecordingKind.FSI) as stream,
+        recording.open_recording(target, "interrupted", recording.RecordingKind.FSI) as stream,
     ):
-        record.log_markdown(stream, "/summary", "half done")
+        recording.log_markdown(stream, "/summary", "half done")
         raise KeyboardInterrupt
     assert list(tmp_path.iterdir()) == []
 
@@ -184,25 +184,25 @@ def test_interrupted_recording_leaves_no_file(tmp_path: Path) -> None:
 def test_rerun_off_writes_nothing(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """RERUN=off disables rerun; the recording reports it was not written and leaves nothing behind."""
     monkeypatch.setenv("RERUN", "off")
-    outcome = record.record_fsi({"model": "1d", "history": fsi_history()}, tmp_path / "off.rrd")
+    outcome = recording.record_fsi({"model": "1d", "history": fsi_history()}, tmp_path / "off.rrd")
     assert not outcome.written
     assert list(tmp_path.iterdir()) == []
 
 
 def test_colormap_and_triangulation() -> None:
     """Viridis end points; a quad splits into two triangles sharing the diagonal."""
-    colours = record.colormap([0.0, 0.5, 1.0], (0.0, 1.0))
+    colours = recording.colormap([0.0, 0.5, 1.0], (0.0, 1.0))
     np.testing.assert_array_equal(colours[0], [68, 1, 84])
     np.testing.assert_array_equal(colours[-1], [253, 231, 37])
-    np.testing.assert_array_equal(record.triangulated([[0, 1, 2, 3]]), [[0, 1, 2], [0, 2, 3]])
+    np.testing.assert_array_equal(recording.triangulated([[0, 1, 2, 3]]), [[0, 1, 2], [0, 2, 3]])
     with pytest.raises(ValueError, match="faces"):
-        record.triangulated([[0, 1]])
+        recording.triangulated([[0, 1]])
 
 
 def test_convergence_quantities_are_found_at_any_depth() -> None:
     """The convergence command records whatever a study returns: every mapping with a list of values."""
     study = {"sizes": [3.0, 2.0, 1.0], "values": [1.3, 1.1, 1.0]}
-    found = record.convergence_quantities(
+    found = recording.convergence_quantities(
         {
             "study": "fem3d",
             "quantities": {"twist": study, "k45": {"values": [2.0, 1.5, 1.4], "significant": True}},

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from convergence_recordings import check_convergence_recording
-from coupling.cli import main
+from foilfsi.cli import main
 
 SECTION_KEYS = {
     "stiffness",

@@ -29,7 +29,8 @@ from beam1d.section import (
     uniform_skin,
 )
 from beam1d.section.thin_walled import CLASSICAL_INDICES
-from hydrofoil import AngleReference, Laminate, OrthotropicMaterial, Ply, SectionMeshSettings, isotropic_material
+from beam1d.settings import SectionMeshSettings
+from hydrofoil import AngleReference, Laminate, OrthotropicMaterial, Ply, isotropic_material
 
 ALUMINIUM = isotropic_material("aluminium", 73.0e9, 0.33, 2800.0)
 # AS4/3501-6 graphite/epoxy as used for the CUS/CAS box beams of Chandra, Stemple & Chopra (1990): an

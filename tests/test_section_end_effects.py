@@ -37,8 +37,10 @@ from beam1d.section import (
     section_from_case,
     solid_section,
 )
+from beam1d.settings import BeamClamp, SectionMeshSettings
 from beam_reference import closed_form_cantilever
-from hydrofoil import BeamClamp, InputError, SectionMeshSettings, isotropic_material, load_case, parse_load
+from foiltools.errors import InputError
+from hydrofoil import isotropic_material, load_case, parse_load
 
 STEEL = isotropic_material("steel", 2.0e11, 0.3, 7800.0)
 

@@ -17,7 +17,9 @@ from beam1d.section import (
     solid_section,
     uniform_skin,
 )
-from hydrofoil import InputError, Laminate, Ply, SectionMeshSettings, Skin, SkinRegion, isotropic_material, load_case
+from beam1d.settings import SectionMeshSettings
+from foiltools.errors import InputError
+from hydrofoil import Laminate, Ply, Skin, SkinRegion, isotropic_material, load_case
 from hydrofoil.case import parse_case
 
 GLASS = isotropic_material("glass", 20.0e9, 0.3, 1800.0)

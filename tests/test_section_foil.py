@@ -27,8 +27,8 @@ from beam1d.section import (
     thin_walled_stiffness,
 )
 from beam1d.section.thin_walled import CLASSICAL_INDICES
+from foiltools.errors import InputError
 from hydrofoil import AngleReference, Laminate, Ply, Skin, SkinRegion, load_case, section_summary
-from hydrofoil.errors import InputError
 
 
 @pytest.fixture(scope="module")

@@ -22,15 +22,8 @@ from beam1d.section import (
     section_from_case,
     uniform_skin,
 )
-from hydrofoil import (
-    AngleReference,
-    Laminate,
-    OrthotropicMaterial,
-    Ply,
-    SectionMeshSettings,
-    isotropic_material,
-    load_case,
-)
+from beam1d.settings import SectionMeshSettings
+from hydrofoil import AngleReference, Laminate, OrthotropicMaterial, Ply, isotropic_material, load_case
 
 STEEL = isotropic_material("steel", 2.0e11, 0.3, 7800.0)
 GRAPHITE = OrthotropicMaterial("graphite", 141.9e9, 9.79e9, 9.79e9, 0.42, 0.42, 0.5, 6.13e9, 6.13e9, 4.8e9, 1600.0)

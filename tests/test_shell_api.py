@@ -29,8 +29,8 @@ from fem3d.shells import (
     solve_static,
 )
 from fem3d.shells.problems import CellShape, structured_mesh
+from foiltools.errors import InputError
 from hydrofoil.case import load_case
-from hydrofoil.errors import InputError
 from hydrofoil.laminates import AngleReference, Laminate, Ply, planform_fibre_direction
 from hydrofoil.materials import isotropic_material
 

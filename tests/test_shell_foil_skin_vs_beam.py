@@ -29,6 +29,7 @@ import pytest
 
 from beam1d import beam_from_case, mid_chord_point, named_loads, solve_linear, tip_response
 from beam1d.section import analyze, section_from_case
+from beam1d.settings import BeamClamp
 from fem3d.shells import (
     assemble_shell_stiffness,
     element_frames,
@@ -38,7 +39,7 @@ from fem3d.shells import (
     solve_static,
 )
 from fem3d.shells.problems import CellShape, foil_skin_mesh
-from hydrofoil import BeamClamp, load_case, parse_load
+from hydrofoil import load_case, parse_load
 
 CHORD_FRACTION = 0.25
 

@@ -11,9 +11,9 @@ import dataclasses
 
 import pytest
 
-from coupling.cli import build_parser, main
 from coupling.fsi import StructureKind
-from coupling.sweeps import (
+from foilfsi.cli import build_parser, main
+from foilfsi.sweeps import (
     Sweep,
     case_key,
     default_sweep,
@@ -22,7 +22,8 @@ from coupling.sweeps import (
     unidirectional_plies,
     with_layup_angle,
 )
-from hydrofoil import InputError, laminate_stiffness, load_case
+from foiltools.errors import InputError
+from hydrofoil import laminate_stiffness, load_case
 from sweep_functions import failing_above_three_degrees, laminate_case
 
 CASE = load_case()

@@ -19,7 +19,7 @@ import textwrap
 import time
 from pathlib import Path
 
-from coupling.sweeps import LocalClusterEngine, SerialEngine, Sweep, read_record, run_sweep
+from foilfsi.sweeps import LocalClusterEngine, SerialEngine, Sweep, read_record, run_sweep
 from hydrofoil import load_case
 from sweep_functions import dying_once, slow_laminate_case
 
@@ -29,7 +29,7 @@ ALPHAS = (-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0, 4.0)
 DRIVER = textwrap.dedent(
     """
     import sys
-    from coupling.sweeps import LocalClusterEngine, Sweep, run_sweep
+    from foilfsi.sweeps import LocalClusterEngine, Sweep, run_sweep
     from hydrofoil import load_case
     from sweep_functions import dying_once, slow_laminate_case
 
@@ -59,7 +59,7 @@ def test_killed_worker_and_interrupted_sweep_lose_no_finished_case(tmp_path: Pat
     out = tmp_path / "out"
     script = tmp_path / "driver.py"
     script.write_text(DRIVER.format(alphas=ALPHAS))
-    environment = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT / "src"), str(ROOT / "tests")]))
+    environment = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), str(ROOT / "tests")]))
     environment["SWEEP_TEST_CASE_SECONDS"] = "0.3"
     driver = subprocess.Popen(
         [sys.executable, str(script), str(out)], env=environment, start_new_session=True, stderr=subprocess.PIPE
@@ -96,7 +96,7 @@ def test_killed_worker_and_interrupted_sweep_lose_no_finished_case(tmp_path: Pat
 def test_a_case_whose_worker_died_is_run_again_and_says_so(tmp_path: Path, monkeypatch) -> None:
     """dask runs the task of a dead worker again on the restarted one: the record lists both attempts."""
     monkeypatch.setenv("SWEEP_TEST_MARKERS", str(tmp_path))
-    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(ROOT / "src"), str(ROOT / "tests")]))
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(ROOT), str(ROOT / "tests")]))
     sweep = Sweep(load_case(), (2.0, 4.0), (0.8,), (2.76,), out_dir=tmp_path / "out")
     outcome = run_sweep(sweep, dying_once, engine=LocalClusterEngine(workers=1), figures=False, progress=False)
     assert outcome.n_done == 2 and outcome.n_retried == 1
@@ -119,7 +119,7 @@ def test_ctrl_c_of_the_client_keeps_the_tables_true_and_no_partial_file(tmp_path
     out = tmp_path / "out"
     script = tmp_path / "driver.py"
     script.write_text(DRIVER.format(alphas=ALPHAS))
-    environment = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT / "src"), str(ROOT / "tests")]))
+    environment = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), str(ROOT / "tests")]))
     environment["SWEEP_TEST_CASE_SECONDS"] = "0.3"
     driver = subprocess.Popen(  # SIGINT as in a terminal's foreground job (see test_compare_command.py)
         [sys.executable, str(script), str(out)],

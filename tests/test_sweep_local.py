@@ -15,7 +15,7 @@ from typing import Any
 
 import pytest
 
-from coupling.sweeps import (
+from foilfsi.sweeps import (
     LocalClusterEngine,
     SerialEngine,
     Sweep,
@@ -24,7 +24,7 @@ from coupling.sweeps import (
     run_sweep,
     worker_memory_limit,
 )
-from coupling.sweeps.fsi import run_fsi_case
+from foilfsi.sweeps.fsi import run_fsi_case
 from hydrofoil import load_case
 from sweep_functions import cheap_fsi_case, failing_above_three_degrees
 
@@ -78,8 +78,8 @@ def _without_timings(value: Any) -> Any:
 SERIAL_REFERENCE = """
 import sys, warnings
 warnings.simplefilter("ignore")
-from coupling.sweeps import SerialEngine, Sweep, run_sweep
-from coupling.sweeps.fsi import run_fsi_case
+from foilfsi.sweeps import SerialEngine, Sweep, run_sweep
+from foilfsi.sweeps.fsi import run_fsi_case
 from hydrofoil import load_case
 from sweep_functions import cheap_fsi_case
 run_sweep(Sweep(cheap_fsi_case(load_case()), (0.0, 4.0), (0.8, 1.2), (2.76,), out_dir=sys.argv[1]),
@@ -91,7 +91,7 @@ run_sweep(Sweep(cheap_fsi_case(load_case()), (0.0, 4.0), (0.8, 1.2), (2.76,), ou
 def test_real_1d_fsi_cases_on_a_local_cluster_match_serial(tmp_path: Path, headless_viewer) -> None:
     """4 coupled 1D FSI cases (2 angles x 2 speeds, h/c = 2.76): cluster records == serial records.
 
-    Every case also writes its rerun recording (`coupling.record.record_fsi`).
+    Every case also writes its rerun recording (`foilfsi.recording.record_fsi`).
 
     The serial reference runs in a process with one BLAS and one numba thread, as the workers do:
     with more threads the reductions add in another order, the structural displacements change in
@@ -108,7 +108,7 @@ def test_real_1d_fsi_cases_on_a_local_cluster_match_serial(tmp_path: Path, headl
         os.environ,
         **single_thread,
         NUMBA_NUM_THREADS="1",
-        PYTHONPATH=os.pathsep.join([str(ROOT / "src"), str(ROOT / "tests")]),
+        PYTHONPATH=os.pathsep.join([str(ROOT), str(ROOT / "tests")]),
     )
     subprocess.run(
         [sys.executable, "-c", SERIAL_REFERENCE, str(tmp_path / "serial")], env=environment, check=True, timeout=300
@@ -125,7 +125,7 @@ def test_real_1d_fsi_cases_on_a_local_cluster_match_serial(tmp_path: Path, headl
     assert cl[(0.8, 4.0)] > cl[(0.8, 0.0)] and cl[(1.2, 4.0)] > cl[(1.2, 0.0)]
     assert set(first["relative"]["station"]) == {"y_m", "vertical_displacement_m", "twist_deg"}
     # Each case's rerun recording was written by its worker, beside its record; it holds the history.
-    from coupling.record import read_series
+    from foilfsi.recording import read_series
 
     for record in distributed.records:
         path = tmp_path / "dask" / "cases" / record["recording"]

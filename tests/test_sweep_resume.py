@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from coupling.cli import main
-from coupling.sweeps import (
+from foilfsi.cli import main
+from foilfsi.sweeps import (
     CaseState,
     LocalClusterEngine,
     SerialEngine,
@@ -26,8 +26,9 @@ from coupling.sweeps import (
     run_sweep,
     sweep_cases,
 )
-from coupling.sweeps.figures import figure_data, write_figures
-from hydrofoil import InputError, laminate_stiffness, load_case
+from foilfsi.sweeps.figures import figure_data, write_figures
+from foiltools.errors import InputError
+from hydrofoil import laminate_stiffness, load_case
 from sweep_functions import failing_above_three_degrees, laminate_case
 
 CASE = load_case()
@@ -47,7 +48,7 @@ def test_failed_case_is_recorded_and_the_others_go_on(tmp_path: Path) -> None:
     assert (outcome.n_done, outcome.n_failed) == (4, 4)
     failed = outcome.record("1d_U1.2_hc1_a+4")
     assert failed["status"] == "failed" and failed["result"] is None
-    assert failed["error"]["type"] == "hydrofoil.errors.ConvergenceError"
+    assert failed["error"]["type"] == "foiltools.errors.ConvergenceError"
     assert failed["error"]["message"] == "test: no convergence at alpha = 4 deg"
     assert "raise ConvergenceError" in failed["error"]["traceback"]
     assert failed["error"]["history"] == [{"iteration": 1}]
@@ -107,7 +108,7 @@ def test_summary_csv_holds_every_case_value_for_value(tmp_path: Path) -> None:
             assert float(row["result.d11_n_m"]) == record["result"]["d11_n_m"]  # repr: every digit kept
             assert float(row["result.froude_depth"]) == record["result"]["froude_depth"]
         else:
-            assert row["error"] == "hydrofoil.errors.ConvergenceError: test: no convergence at alpha = 4 deg"
+            assert row["error"] == "foiltools.errors.ConvergenceError: test: no convergence at alpha = 4 deg"
             assert row["result.d11_n_m"] == ""
 
 

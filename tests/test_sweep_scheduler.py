@@ -19,8 +19,8 @@ from pathlib import Path
 
 import pytest
 
-from coupling.cli import main
-from coupling.sweeps import SerialEngine, Sweep, run_sweep
+from foilfsi.cli import main
+from foilfsi.sweeps import SerialEngine, Sweep, run_sweep
 from hydrofoil import load_case
 from sweep_functions import laminate_case
 
@@ -40,7 +40,7 @@ def scheduler(tmp_path_factory) -> Iterator[tuple[str, int]]:
     folder = tmp_path_factory.mktemp("cluster")
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
-    environment = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT / "src"), str(ROOT / "tests")]))
+    environment = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), str(ROOT / "tests")]))
     commands = [
         [str(DASK), "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
         [str(DASK), "worker", address, "--nworkers", "1", "--nthreads", "1", "--no-dashboard",

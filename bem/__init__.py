@@ -1,0 +1,93 @@
+"""Steady potential-flow panel method with a Kutta wake and a linearised free surface.
+
+Layers (as capytaine): `bem.meshes` (panel meshes: foil, wake, free-surface grid, test bodies) ->
+`bem.problem` (`FlowProblem`: inputs only) -> `bem.kernels` / `bem.kernels_numba` (influence of
+source and doublet quadrilaterals) -> `bem.solver` (`FlowSolver`: assembly, LU, Kutta condition,
+re-solves after deformation) -> `bem.results` (`FlowResult`: pressures, forces, elevation) and
+`bem.export` (VTU).
+
+Typical use::
+
+    from bem import problem_from_case, prepare
+    problem = problem_from_case(case, condition)      # foil panels in the flow frame, wake, free surface
+    solver = prepare(problem)                         # holds the factorisation cache
+    result = solver.solve()                           # cold solve
+    result = solver.solve(deformed_flow_vertices)     # FSI iteration: re-uses the LU as preconditioner
+
+Depends on `hydrofoil` only (never on beam1d, fem3d or coupling).
+"""
+
+from bem.export import write_vtu
+from bem.gradient import SurfaceGradient, surface_gradient
+from bem.kernels import PanelGeometry
+from bem.meshes import (
+    FreeSurfaceGrid,
+    PanelMesh,
+    ResolutionWarning,
+    TrailingEdge,
+    check_wave_resolution,
+    foil_mesh,
+    free_surface_grid,
+    spanwise_stations,
+    sphere_mesh,
+    spheroid_mesh,
+    wake_mesh,
+)
+from bem.problem import FlowProblem, bent_and_twisted_vertices, default_condition, problem_from_case
+from bem.results import FlowResult, SolveInfo
+from bem.settings import (
+    BemSettings,
+    FactorisationPrecision,
+    FreeSurfaceModel,
+    FreeSurfaceSettings,
+    KernelBackend,
+    KuttaCondition,
+    read_bem_settings,
+    read_free_surface_settings,
+)
+from bem.solver import (
+    FlowSolver,
+    FreeSurfaceInfluence,
+    estimate_flow_problem,
+    free_surface_influence,
+    prepare,
+    solve,
+)
+
+__all__ = [
+    "BemSettings",
+    "FactorisationPrecision",
+    "FlowProblem",
+    "FlowResult",
+    "FlowSolver",
+    "FreeSurfaceGrid",
+    "FreeSurfaceInfluence",
+    "FreeSurfaceModel",
+    "FreeSurfaceSettings",
+    "KernelBackend",
+    "KuttaCondition",
+    "PanelGeometry",
+    "PanelMesh",
+    "ResolutionWarning",
+    "SolveInfo",
+    "SurfaceGradient",
+    "TrailingEdge",
+    "bent_and_twisted_vertices",
+    "check_wave_resolution",
+    "default_condition",
+    "estimate_flow_problem",
+    "foil_mesh",
+    "free_surface_grid",
+    "free_surface_influence",
+    "prepare",
+    "problem_from_case",
+    "read_bem_settings",
+    "read_free_surface_settings",
+    "solve",
+    "spanwise_stations",
+    "sphere_mesh",
+    "spheroid_mesh",
+    "surface_gradient",
+    "wake_mesh",
+    "write_vtu",
+]

@@ -1,0 +1,52 @@
+"""Fluid-structure coupling: the FSI library.
+
+The only library package that may import the solver packages (beam1d, fem3d, bem); it does so lazily,
+inside the functions that need them. The application (command line, studies, sweeps, recordings) is
+the `foilfsi` package, which builds on this one.
+
+Coupling layers: `coupling.interfaces` (protocols and the data crossing them) -> `coupling.transfer`
+(IDW, RBF, cut faces) -> `coupling.adapters` (beam1d, fem3d, bem behind the protocols) ->
+`coupling.loop` (the partitioned iteration) -> `coupling.fsi` (reference state and coupled run).
+"""
+
+from coupling.adapters.beam import BeamStructure
+from coupling.adapters.foil3d import Foil3dStructure
+from coupling.adapters.panels import PanelMethodFluid
+from coupling.fsi import FsiResult, bend_twist_ratio, loads_at_rest, run_fsi
+from coupling.interfaces import (
+    FluidLoads,
+    FluidModel,
+    StationResponse,
+    StructuralModel,
+    StructuralModelKind,
+    StructuralState,
+)
+from coupling.loop import CouplingResult, IterationRecord, StaticDivergenceError, couple, dominant_eigenvalue
+from coupling.settings import CouplingSettings, RbfKernelKind, Relaxation, read_coupling_settings
+from coupling.strip import StripTheory
+
+__all__ = [
+    "BeamStructure",
+    "CouplingResult",
+    "CouplingSettings",
+    "FluidLoads",
+    "FluidModel",
+    "Foil3dStructure",
+    "FsiResult",
+    "IterationRecord",
+    "PanelMethodFluid",
+    "RbfKernelKind",
+    "Relaxation",
+    "StaticDivergenceError",
+    "StationResponse",
+    "StripTheory",
+    "StructuralModel",
+    "StructuralModelKind",
+    "StructuralState",
+    "bend_twist_ratio",
+    "couple",
+    "dominant_eigenvalue",
+    "loads_at_rest",
+    "read_coupling_settings",
+    "run_fsi",
+]

@@ -1,0 +1,230 @@
+"""What the partitioned FSI loop needs from a fluid model and a structural model.
+
+The loop (`coupling.loop.couple`) is one pure function over two protocols, so that the 1D beam and
+the 3D foil (and the panel method or a strip-theory load) plug in through small adapters, the way
+capytaine plugs Green functions in. Everything that crosses this boundary is in the **foil frame**
+(docs/conventions.md: the structural models' frame, leading edge at x = 0, chord line on z = 0); the fluid
+adapter maps to and from its own flow frame.
+
+Data flow of one iteration (seed paper §3.4)::
+
+    fluid.solve(vertices)            -> FluidLoads on the current (deformed) fluid mesh
+    structure.solve(loads)           -> StructuralState; the adapter carries the loads back to the
+                                        undeformed structure (paper §3.4.1 and §3.4.2)
+    structure.displaced(state, pts)  -> the fluid mesh vertices moved with the structure
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from foiltools.errors import InputError
+
+__all__ = [
+    "FloatArray",
+    "FluidLoads",
+    "FluidModel",
+    "StationResponse",
+    "StructuralModel",
+    "StructuralModelKind",
+    "StructuralState",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+def _points(value: object, name: str, rows: int | None = None) -> FloatArray:
+    array = np.asarray(value, dtype=float)
+    if array.ndim != 2 or array.shape[1] != 3 or (rows is not None and array.shape[0] != rows):
+        expected = f"({rows}, 3)" if rows is not None else "(n, 3)"
+        raise InputError(name, f"expected an array of shape {expected}, got {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise InputError(name, "expected finite values")
+    return array
+
+
+@dataclass(frozen=True)
+class FluidLoads:
+    """Hydrodynamic loads on the faces of the current fluid surface, foil frame, SI units.
+
+    Attributes
+    ----------
+    vertices : (n_vertices, 3)
+        The fluid surface vertices these loads were computed on, m.
+    centers : (n_faces, 3)
+        Face centres on that surface, m.
+    area_vectors : (n_faces, 3)
+        Outward normal times area of each face, m^2.
+    forces : (n_faces, 3)
+        Force of the fluid on each face, N (for a pressure-only model ``-pressure * area_vectors``).
+    total_force : (3,)
+        Resultant hydrodynamic force, N (the fluid model's own integral; equal to ``forces.sum(0)``
+        for a panel method).
+    lift_coefficient
+        C_L in the fluid model's definition (lift normal to the free stream over q S).
+    pressure : (n_faces,) or None
+        Face pressure (dynamic, hydrostatic part excluded), Pa; None for models that give forces only
+        (strip theory). Consistent transfers (IDW) need it.
+    extras
+        Further scalar outputs of the fluid model (e.g. ``cl_wake``, ``cd_induced``), recorded as is.
+    """
+
+    vertices: FloatArray
+    centers: FloatArray
+    area_vectors: FloatArray
+    forces: FloatArray
+    total_force: FloatArray
+    lift_coefficient: float
+    pressure: FloatArray | None = None
+    extras: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "vertices", _points(self.vertices, "loads.vertices"))
+        centers = _points(self.centers, "loads.centers")
+        n_faces = len(centers)
+        object.__setattr__(self, "centers", centers)
+        object.__setattr__(self, "area_vectors", _points(self.area_vectors, "loads.area_vectors", n_faces))
+        object.__setattr__(self, "forces", _points(self.forces, "loads.forces", n_faces))
+        total = np.asarray(self.total_force, dtype=float)
+        if total.shape != (3,) or not np.all(np.isfinite(total)):
+            raise InputError("loads.total_force", f"expected 3 finite components, got {total!r}")
+        object.__setattr__(self, "total_force", total)
+        if self.pressure is not None:
+            pressure = np.asarray(self.pressure, dtype=float)
+            if pressure.shape != (n_faces,) or not np.all(np.isfinite(pressure)):
+                raise InputError(
+                    "loads.pressure", f"expected {n_faces} finite face pressures, got shape {pressure.shape}"
+                )
+            object.__setattr__(self, "pressure", pressure)
+
+    @property
+    def n_faces(self) -> int:
+        """Number of faces."""
+        return len(self.centers)
+
+    @property
+    def force_magnitude(self) -> float:
+        """|total_force|, N (the quantity of the seed paper's eps_f)."""
+        return float(np.linalg.norm(self.total_force))
+
+    def moment(self, point: FloatArray) -> FloatArray:
+        """Resultant moment (3,) of the face forces about ``point``, N m."""
+        return np.cross(self.centers - np.asarray(point, dtype=float), self.forces).sum(axis=0)
+
+
+@dataclass(frozen=True)
+class StationResponse:
+    """Rigid motion of the section at a span station (as the laser sheet measures it).
+
+    Attributes
+    ----------
+    y
+        Span station, m from the clamp.
+    vertical_displacement
+        Vertical (+z, foil frame) displacement of the section, m.
+    twist_deg
+        Rotation about +y, nose-up positive, deg.
+    """
+
+    y: float
+    vertical_displacement: float
+    twist_deg: float
+
+    def relative_to(self, reference: StationResponse) -> StationResponse:
+        """This response minus a reference one (the experiment's no-flow subtraction, paper §4.1)."""
+        return StationResponse(
+            self.y, self.vertical_displacement - reference.vertical_displacement, self.twist_deg - reference.twist_deg
+        )
+
+
+@runtime_checkable
+class StructuralState(Protocol):
+    """A solved structural state.
+
+    Attributes
+    ----------
+    tip_displacement : (3,)
+        Displacement of the tip reference point (foil frame), m: the seed paper's u^tip.
+    diagnostics
+        Scalars recorded in the loop's history (e.g. the IDW force and moment conservation errors).
+    """
+
+    @property
+    def tip_displacement(self) -> FloatArray: ...
+
+    @property
+    def diagnostics(self) -> Mapping[str, float]: ...
+
+
+class StructuralModelKind(enum.Enum):
+    """The two structural models of a hydrofoil: the 1D equivalent beam and the 3D foam-and-skin model.
+
+    The value is the word of the command line (``--model 1d``) and of the records (``"model": "1d"``).
+    """
+
+    BEAM = "1d"
+    FOIL3D = "3d"
+
+
+@runtime_checkable
+class StructuralModel(Protocol):
+    """A structural model prepared for coupling (1D beam or 3D foil, with its transfers).
+
+    Implementations always solve on the **undeformed** structure (paper §3.4: each structural
+    computation begins from the undeformed mesh) and carry the fluid loads back to it themselves.
+    """
+
+    @property
+    def kind(self) -> StructuralModelKind:
+        """Which structural model this is."""
+        ...
+
+    @property
+    def description(self) -> Mapping[str, Any]:
+        """Sizes and settings of the model and its transfers, recorded into results."""
+        ...
+
+    @property
+    def time_s(self) -> Mapping[str, float]:
+        """What preparing the model for coupling took (building, meshing, transfers), s."""
+        ...
+
+    def with_weight_and_buoyancy(self, condition: Any, water: Any) -> StructuralModel:
+        """The model with its weight and buoyancy at a flow condition's angle and depth (speed unused)."""
+        ...
+
+    def wetted_points(self) -> FloatArray:
+        """Undeformed points (n, 3) of the wetted surface that receive the fluid loads, m."""
+        ...
+
+    def solve(self, loads: FluidLoads) -> StructuralState:
+        """Solve under the fluid loads (plus the model's own gravity and buoyancy, if any)."""
+        ...
+
+    def displaced(self, state: StructuralState, points: FloatArray) -> FloatArray:
+        """Positions (n, 3) of undeformed foil-frame points moved with the solved structure, m."""
+        ...
+
+    def station_response(self, state: StructuralState, y: float) -> StationResponse:
+        """Vertical displacement and twist of the section at span station y (m)."""
+        ...
+
+
+@runtime_checkable
+class FluidModel(Protocol):
+    """A fluid model prepared for coupling: a fixed surface topology, re-solved for moved vertices."""
+
+    @property
+    def reference_vertices(self) -> FloatArray:
+        """Undeformed fluid surface vertices (n_vertices, 3), foil frame, m."""
+        ...
+
+    def solve(self, vertices: FloatArray) -> FluidLoads:
+        """Loads on the surface with its vertices moved to ``vertices`` (n_vertices, 3)."""
+        ...

@@ -1,0 +1,711 @@
+"""The assembled 3D foil: foam + skin + tie + root clamp, factorised once for many load vectors.
+
+Degrees of freedom (the *full* vector, length ``layout.n_full``):
+
+* the foam's translations, 3 s + [0, 1, 2] for each scalar DOF s of the foam space (its nodes, then
+  its edges for TET10);
+* for a skin on its own mesh (non-matching tie), the translations of the skin points;
+* for a shell skin, the three rotations (rotation-vector components, global axes) of each shell node.
+
+Shared nodes (the default): the skin's triangles are the foam's boundary faces, so the skin's
+translations are the foam's and only rotations are added. The TET10 mid-edge DOFs on the skin's edges
+are tied to the straight-edge interpolation of the corner translations (the shell's edge field), so
+foam and skin stay conforming.
+
+Non-matching meshes: every skin point is projected on the nearest foam boundary face; its
+translations are the foam's interpolation there plus the rigid offset of the projection gap
+(u_skin = sum_j w_j u_j + theta_skin x (x_skin - x_projection) for a shell skin).
+
+Both ties are eliminations u = T u_r with K_r = T^T K T, f_r = T^T f (symmetric positive definite; never
+scikit-fem's ``mpc``, which drops the slave equations). The root clamp fixes the foam's DOFs on the root
+face and the shell rotations there; a model whose clamp cannot remove the rigid-body motions raises
+InputError instead of returning a singular solve.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import ArrayLike, NDArray
+
+from fem3d.foam import FoamSpace, core_stiffness, foam_body_force, foam_space, foam_stiffness
+from fem3d.loads import (
+    gravity_in_foil_frame,
+    hydrostatic_pressure,
+    rigid_distributed_load,
+    surface_mass_load,
+    surface_pressure_load,
+)
+from fem3d.mesh import FoilMesh, estimate_foil_mesh, foil_mesh
+from fem3d.settings import Fem3dSettings, MeshLevel, RootClamp, SkinModel, SolidElement
+from fem3d.skin import SkinSurface, foam_density_correction, membrane_stiffness, skin_stiffness_matrices, skin_surface
+from fem3d.station import SectionMotion, contour_weights, fit_section_motion
+from fem3d.tie import SurfaceProjection, project_on_surface
+from foiltools.errors import InputError
+from foiltools.machine import SizeEstimate, format_count
+from foiltools.sparse_solvers import Factorization, SparseSolver, factorize
+from hydrofoil import Case, FlowCondition, LoadCase, LoadKind
+
+__all__ = ["DofLayout", "FoilModel", "FoilResponse", "build_foil_model", "estimate_foil_model", "reference_condition"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+# Memory of `build_foil_model` (`estimate_foil_model`), calibrated on the default foil with TET10 foam,
+# shell skin and PARDISO at the coarse, medium and fine levels and one 1.5 times finer (12,291 to
+# 390,231 DOFs; peak resident memory above the interpreter's: 159 MB, 470 MB, 1.67 GB, 6.29 GB):
+# * assembly: the COO triplets of the element matrices and their CSR copies, 48 to 50 kB per TET10
+#   (900 entries), so 56 bytes per element-matrix entry;
+# * factorisation: 105 bytes per stiffness nonzero (the assembled, tied and clamped matrices kept,
+#   and the solver's copy) plus the factor, 110 bytes x DOFs^(4/3): the fill of nested dissection on a
+#   3D mesh grows as n^(4/3) (George 1973; Lipton, Rose and Tarjan 1979). Both fit the two finest
+#   levels to 2 %; the stiffness has 83 to 85 nonzeros per DOF, 0.376 per element-matrix entry.
+_ASSEMBLY_BYTES_PER_ENTRY = 56.0
+_HELD_BYTES_PER_NONZERO = 105.0
+_FILL_BYTES = 110.0
+_NONZEROS_PER_ENTRY = 0.376
+
+
+@dataclass(frozen=True)
+class DofLayout:
+    """Where each kind of DOF sits in the full vector.
+
+    Attributes
+    ----------
+    n_foam
+        Foam translations, 3 per scalar DOF.
+    skin_translation : (n_skin, 3)
+        Full DOF of each skin point's translations.
+    skin_rotation : (n_skin, 3)
+        Full DOF of each skin point's rotations (-1 where the point carries none).
+    n_full
+        Length of the full vector.
+    """
+
+    n_foam: int
+    skin_translation: IntArray
+    skin_rotation: IntArray
+    n_full: int
+
+
+@dataclass(frozen=True)
+class FoilResponse:
+    """Displacements of the 3D model under one load vector.
+
+    Attributes
+    ----------
+    displacement : (n_full,)
+        The full DOF vector, m and rad.
+    node_displacements : (n_nodes, 3)
+        Translations of the foam mesh nodes, m.
+    skin_displacements : (n_skin, 3)
+        Translations of the skin points, m.
+    skin_rotations : (n_skin, 3)
+        Rotations of the skin points, rad (zeros for a membrane skin).
+    backward_error
+        Normwise backward error ||K u - f|| / (||K|| ||u|| + ||f||) of the solved system (infinity norms).
+    """
+
+    displacement: FloatArray
+    node_displacements: FloatArray
+    skin_displacements: FloatArray
+    skin_rotations: FloatArray
+    backward_error: float
+
+
+@dataclass
+class FoilModel:
+    """An assembled, clamped and factorised 3D foil (build it with `build_foil_model`).
+
+    Attributes
+    ----------
+    case, mesh, space, skin
+        Inputs: the case, the foam mesh and space, the skin surface (wetted faces on the skin points).
+    skin_nodes
+        Foam node of each skin point (shared nodes), or None for a skin on its own mesh.
+    skin_model
+        Shell or membrane skin.
+    layout
+        DOF layout of the full vector.
+    stiffness
+        Full stiffness (n_full, n_full).
+    transformation
+        T (n_full, n_reduced) of the ties, or None when there is none.
+    reduced_dofs
+        Full DOF of each reduced DOF (the masters; all DOFs without ties).
+    free
+        Reduced DOFs that are not clamped.
+    factorization
+        The factorised K_r[free, free].
+    times
+        Wall times of the stages, s.
+    """
+
+    case: Case
+    mesh: FoilMesh
+    space: FoamSpace
+    skin: SkinSurface
+    skin_nodes: IntArray | None
+    skin_model: SkinModel
+    layout: DofLayout
+    stiffness: sp.csr_matrix
+    transformation: sp.csr_matrix | None
+    reduced_dofs: IntArray
+    free: IntArray
+    reduced_stiffness: sp.csr_matrix
+    factorization: Factorization
+    foam_density_factor: float
+    times: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def n_dofs(self) -> int:
+        """Unknowns of the solved system (free reduced DOFs)."""
+        return len(self.free)
+
+    # --- loads ---------------------------------------------------------------------------------
+
+    def _skin_to_full(self, vector: FloatArray) -> FloatArray:
+        """Scatter a (3 n_skin,) translation vector of the skin points into the full vector."""
+        out = np.zeros(self.layout.n_full)
+        np.add.at(out, self.layout.skin_translation.ravel(), vector)
+        return out
+
+    def pressure_load(self, pressure: ArrayLike) -> FloatArray:
+        """Full load vector of a pressure (Pa, + compresses) per wetted skin face (k,) or skin point (n_skin,)."""
+        skin = self.skin
+        return self._skin_to_full(surface_pressure_load(skin.points, skin.faces, pressure))
+
+    def gravity_load(self, condition: FlowCondition) -> FloatArray:
+        """Weight of foam and skin (full vector) with gravity in the foil frame of ``condition``."""
+        g = gravity_in_foil_frame(self.case.water, condition)
+        out = np.zeros(self.layout.n_full)
+        if self.case.core is not None:
+            density = self.case.core.density * self.foam_density_factor
+            out[: self.layout.n_foam] = foam_body_force(self.space, density * g)
+        skin = self.skin
+        laminated = skin.region >= 0
+        out += self._skin_to_full(
+            surface_mass_load(skin.points, skin.faces[laminated], skin.areal_mass[laminated], g, len(skin.points))
+        )
+        return out
+
+    def buoyancy_load(self, condition: FlowCondition) -> FloatArray:
+        """Hydrostatic pressure of still water on the whole wetted skin (tip included), full vector."""
+        skin = self.skin
+        pressure = hydrostatic_pressure(skin.points, self.case.water, condition, self.case.foil.chord)
+        return self.pressure_load(pressure)
+
+    def tip_section_load(
+        self, force: ArrayLike, point_of_action: ArrayLike, moment: ArrayLike = (0, 0, 0)
+    ) -> FloatArray:
+        """A force and couple on the tip section, spread rigidly over the tip face's foam nodes."""
+        mesh = self.mesh
+        nodal = rigid_distributed_load(mesh.nodes, mesh.tip_faces, force, point_of_action, moment)
+        out = np.zeros(self.layout.n_full)
+        out[: 3 * mesh.n_nodes] = nodal
+        return out
+
+    def tip_point(self, chord_fraction: float) -> FloatArray:
+        """Foil-frame point (3,) on the tip section's chord line at x/c = chord_fraction."""
+        foil = self.case.foil
+        section = np.array([[chord_fraction * float(foil.chord_at(foil.span)), 0.0]])
+        return foil.section_to_global(foil.span, section)[0]
+
+    def load_vector(self, load: LoadCase) -> FloatArray:
+        """Full load vector of a named load case (docs/conventions.md)."""
+        if load.kind is LoadKind.REFERENCE:
+            condition = reference_condition(self.case)
+            return self.gravity_load(condition) + self.buoyancy_load(condition)
+        if load.kind is LoadKind.TIP_FORCE:
+            return self.tip_section_load([0.0, 0.0, load.magnitude], self.tip_point(load.chord_fraction))
+        return self.tip_section_load([0.0, 0.0, 0.0], self.tip_point(0.5), [0.0, load.magnitude, 0.0])
+
+    # --- solve ---------------------------------------------------------------------------------
+
+    def solve(self, load: FloatArray) -> FoilResponse:
+        """Displacements under a full load vector (factorisation reused)."""
+        f = np.asarray(load, dtype=float)
+        if f.shape != (self.layout.n_full,):
+            raise InputError("load", f"expected a full load vector of length {self.layout.n_full}, got shape {f.shape}")
+        t = self.transformation
+        reduced_load = f if t is None else t.T @ f
+        reduced = np.zeros(reduced_load.shape[0])
+        rhs = reduced_load[self.free]
+        solution = self.factorization.solve(rhs)
+        residual = rhs - self.reduced_stiffness @ solution
+        # Normwise backward error ||r|| / (||K|| ||u|| + ||f||) (infinity norms): round-off level means
+        # the factorisation solved the system as accurately as its conditioning allows.
+        matrix_norm = float(abs(self.reduced_stiffness).sum(axis=1).max())
+        scale = matrix_norm * float(np.abs(solution).max(initial=0.0)) + float(np.abs(rhs).max(initial=0.0))
+        backward_error = float(np.abs(residual).max(initial=0.0)) / scale if scale > 0 else 0.0
+        reduced[self.free] = solution
+        full = reduced if t is None else t @ reduced
+        return self.response(full, backward_error)
+
+    # --- outputs -------------------------------------------------------------------------------
+
+    @property
+    def wetted_points(self) -> FloatArray:
+        """Undeformed skin points (n_skin, 3) of the wetted surface, foil frame, m."""
+        return self.skin.points
+
+    @property
+    def wetted_faces(self) -> IntArray:
+        """Wetted triangles (k, 3) on `wetted_points`, outward (lateral skin and tip)."""
+        return self.skin.faces
+
+    def section_points(self, y: float) -> IntArray:
+        """Skin points of the lateral surface lying on the section at span position y (the contour)."""
+        lateral = np.unique(self.skin.faces[~self.skin.on_tip])
+        on_section = np.abs(self.skin.points[lateral, 1] - y) <= 1e-9 * max(self.mesh.span, 1.0)
+        points = lateral[on_section]
+        if len(points) < 3:
+            raise InputError(
+                "station", f"no node layer of the mesh at y = {y:g} m; sections exist at the root, station and tip"
+            )
+        return points
+
+    def section_reference_point(self, y: float) -> FloatArray:
+        """Mid-chord point (3,) of the chord line of the section at y."""
+        foil = self.case.foil
+        return foil.section_to_global(y, np.array([[0.5 * float(foil.chord_at(y)), 0.0]]))[0]
+
+    def section_motion(self, response: FoilResponse, y: float) -> SectionMotion:
+        """Least-squares rigid motion of the section at y (its lateral skin points), as the laser sheet sees it."""
+        points = self.section_points(y)
+        return fit_section_motion(
+            self.skin.points[points], response.skin_displacements[points], self.section_reference_point(y)
+        )
+
+    def station_motion(self, response: FoilResponse) -> SectionMotion:
+        """Rigid motion of the measurement station's section."""
+        return self.section_motion(response, self.mesh.station_y)
+
+    def tip_motion(self, response: FoilResponse) -> SectionMotion:
+        """Rigid motion of the tip section."""
+        return self.section_motion(response, self.mesh.span)
+
+    def response(self, full: FloatArray, backward_error: float = 0.0) -> FoilResponse:
+        """Wrap a full DOF vector."""
+        layout = self.layout
+        rotations = np.zeros(layout.skin_rotation.shape)
+        has = layout.skin_rotation[:, 0] >= 0
+        rotations[has] = full[layout.skin_rotation[has]]
+        return FoilResponse(
+            displacement=full,
+            node_displacements=full[: 3 * self.mesh.n_nodes].reshape(-1, 3),
+            skin_displacements=full[layout.skin_translation],
+            skin_rotations=rotations,
+            backward_error=backward_error,
+        )
+
+
+def reference_condition(case: Case) -> FlowCondition:
+    """Still water at the case's validation depth, alpha = 0 (the `reference` load)."""
+    depth = case.conditions.validation_depth_ratio * case.foil.chord
+    return FlowCondition(speed=0.0, alpha_deg=0.0, depth=depth)
+
+
+# --- assembly ------------------------------------------------------------------------------------
+
+
+def _skin_faces(mesh: FoilMesh) -> tuple[IntArray, NDArray[np.bool_]]:
+    """Wetted faces (lateral + tip) and the tip flag."""
+    faces = mesh.surface_faces(include_tip=True)
+    return faces, np.concatenate([np.zeros(len(mesh.skin_faces), bool), np.ones(len(mesh.tip_faces), bool)])
+
+
+def _shell_stiffness(skin: SkinSurface, laminated: NDArray[np.bool_]) -> tuple[sp.csr_matrix, IntArray]:
+    """Shell stiffness (6 n_shell, 6 n_shell) of the laminated faces and the skin point of each shell node."""
+    from fem3d import shells
+
+    shell_points, cells = np.unique(skin.faces[laminated], return_inverse=True)
+    cells = cells.reshape(-1, 3)
+    shell_mesh = shells.ShellMesh(skin.points[shell_points], cells)
+    stiffness = skin_stiffness_matrices(skin)
+    from hydrofoil import LaminateStiffness
+
+    subset = LaminateStiffness(
+        a=stiffness.a[laminated],
+        b=stiffness.b[laminated],
+        d=stiffness.d[laminated],
+        h=stiffness.h[laminated],
+        reference_offset=stiffness.reference_offset,
+    )
+    matrix = shells.assemble_shell_stiffness(shell_mesh, subset, skin.frames[laminated])
+    return sp.csr_matrix(matrix), shell_points
+
+
+def _scatter(matrix: sp.spmatrix, index: IntArray, n: int) -> sp.csr_matrix:
+    """P^T M P for a DOF map index (local -> full)."""
+    coo = sp.coo_matrix(matrix)
+    return sp.coo_matrix((coo.data, (index[coo.row], index[coo.col])), shape=(n, n)).tocsr()
+
+
+def _edge_ties(space: FoamSpace, faces: IntArray) -> tuple[IntArray, IntArray]:
+    """TET10 edge DOFs (scalar) on the given faces' edges and their two end nodes."""
+    n_nodes = space.mesh.n_nodes
+    edges = space.edges
+    face_edges = np.sort(faces[:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2), axis=1)
+    keys = face_edges[:, 0] * n_nodes + face_edges[:, 1]
+    sorted_edges = np.sort(edges, axis=1)
+    edge_keys = sorted_edges[:, 0] * n_nodes + sorted_edges[:, 1]
+    order = np.argsort(edge_keys)
+    position = order[np.searchsorted(edge_keys[order], np.unique(keys))]
+    return n_nodes + position, sorted_edges[position]
+
+
+def _append_cross(
+    rows: list[IntArray],
+    cols: list[IntArray],
+    values: list[FloatArray],
+    slave: IntArray,
+    rotation: IntArray,
+    vector: FloatArray,
+) -> None:
+    """Add the terms of u_slave += theta x vector: (theta x v)_c = sum_d eps_cde theta_d v_e."""
+    for c, d, e, sign in (
+        (0, 1, 2, 1.0),
+        (0, 2, 1, -1.0),
+        (1, 2, 0, 1.0),
+        (1, 0, 2, -1.0),
+        (2, 0, 1, 1.0),
+        (2, 1, 0, -1.0),
+    ):
+        rows.append(slave[:, c])
+        cols.append(rotation[:, d])
+        values.append(sign * vector[:, e])
+
+
+def _append_mean_plane_constraint(
+    model_parts: tuple[FoilMesh, SkinSurface, IntArray | None, float],
+    clamped: IntArray,
+    rows: list[IntArray],
+    cols: list[IntArray],
+    values: list[FloatArray],
+) -> None:
+    """Root u_y: three slaves from sum_i w_i [1, x_i, z_i] u_y,i = 0 (the axial-stiffness-weighted mean plane).
+
+    w_i is the axial stiffness the node represents: E_foam x its lumped root-face area, plus A11 of the
+    skin x its contour length for the skin nodes, so the constraint transmits the resultants as beam
+    theory's plane sections do, in the mean, and leaves the warping free. The slaves are the root
+    corner nodes at the leading-most, trailing-most and highest positions.
+    """
+    mesh, skin, skin_nodes, foam_modulus = model_parts
+    nodes = mesh.nodes
+    p = nodes[mesh.root_faces]
+    area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+    weight = np.zeros(mesh.n_nodes)
+    np.add.at(weight, mesh.root_faces.ravel(), np.repeat(foam_modulus * area / 3.0, 3))
+    if skin_nodes is not None:
+        contour = skin_nodes[np.abs(skin.points[:, 1]) <= 1e-12]
+        a11 = float(np.mean([_axial_membrane_stiffness(lam) for lam in skin.laminates]))
+        weight[contour] += a11 * contour_weights(nodes[contour])
+    corners = clamped[weight[clamped] > 0]
+    x, z = nodes[corners, 0], nodes[corners, 2]
+    slaves = np.unique([corners[np.argmin(x)], corners[np.argmax(x)], corners[np.argmax(np.abs(z))]])
+    if len(slaves) < 3:
+        raise InputError("clamp", "could not pick three distinct root nodes for the free-warping clamp")
+    others = np.setdiff1d(corners, slaves)
+    shape = lambda index: weight[index] * np.stack([np.ones(len(index)), nodes[index, 0], nodes[index, 2]])  # noqa: E731
+    coefficients = -np.linalg.solve(shape(slaves), shape(others))  # (3 slaves, n_others)
+    for k, slave in enumerate(slaves):
+        rows.append(np.full(len(others), 3 * slave + 1))
+        cols.append(3 * others + 1)
+        values.append(coefficients[k])
+
+
+def _axial_membrane_stiffness(laminate) -> float:
+    """Axial membrane stiffness 1 / a11 of a laminate with its own angles (N/m)."""
+    from hydrofoil import laminate_stiffness
+
+    return float(1.0 / np.linalg.inv(laminate_stiffness(laminate).a)[0, 0])
+
+
+def _resolved(rows: IntArray, cols: IntArray, values: FloatArray, n: int) -> sp.csr_matrix:
+    """Dependency matrix D (slave rows) with the slaves removed from its columns by substitution."""
+    d = sp.coo_matrix((values, (rows, cols)), shape=(n, n)).tocsr()
+    is_slave = np.zeros(n, bool)
+    is_slave[np.unique(rows)] = True
+    for _ in range(10):
+        through = d[:, np.flatnonzero(is_slave)]
+        if through.nnz == 0:
+            return d
+        keep = sp.diags((~is_slave).astype(float))
+        d = d @ keep + through @ d[np.flatnonzero(is_slave), :]
+    raise InputError("tie", "the ties depend on each other in a cycle")
+
+
+def _check_clamp(points: FloatArray) -> None:
+    if len(points) < 3:
+        raise InputError(
+            "clamp",
+            f"the model has no root clamp ({len(points)} clamped nodes): a free foil has rigid-body motions and no "
+            "static solution; clamp the root face (y = 0)",
+        )
+    centered = points - points.mean(axis=0)
+    singular = np.linalg.svd(centered, compute_uv=False)
+    if singular[1] <= 1e-9 * max(singular[0], 1e-300):
+        raise InputError("clamp", "the clamped nodes are collinear: the foil could rotate about that line")
+
+
+def estimate_foil_model(
+    case: Case,
+    level: MeshLevel | None = None,
+    *,
+    settings: Fem3dSettings = Fem3dSettings(),
+    element: SolidElement | None = None,
+    skin_model: SkinModel | None = None,
+) -> SizeEstimate:
+    """Tetrahedra, DOFs and peak memory of `build_foil_model` at a level, estimated without meshing.
+
+    The counts come from `estimate_foil_mesh`; the DOFs are the foam's translations (nodes, and edges
+    for TET10) and the shell rotations of the skin points, less the TET10 mid-edge DOFs tied to the skin
+    and the clamped root; the memory is the larger of the assembly and the factorisation stages (the
+    calibration is in the comment above `_ASSEMBLY_BYTES_PER_ENTRY`).
+    """
+    level = settings.level if level is None else level
+    element = settings.element if element is None else element
+    skin_model = settings.skin_model if skin_model is None else skin_model
+    sizes = settings.sizes(level)
+    counts = estimate_foil_mesh(case, sizes)
+    quadratic = element is SolidElement.TET10
+    scalar = counts.nodes + (counts.edges if quadratic else 0)
+    root = counts.section_nodes + ((counts.section_nodes + counts.section_triangles - 1) if quadratic else 0)
+    tied = counts.skin_edges if quadratic else 0
+    rotations = counts.skin_points if skin_model is SkinModel.SHELL else 0
+    dofs = 3 * (scalar - tied - root + rotations)
+    element_entries = (3 * (10 if quadratic else 4)) ** 2
+    entries = element_entries * counts.tetrahedra
+    assembly = _ASSEMBLY_BYTES_PER_ENTRY * entries
+    factorisation = _HELD_BYTES_PER_NONZERO * _NONZEROS_PER_ENTRY * entries + _FILL_BYTES * float(dofs) ** (4.0 / 3.0)
+    return SizeEstimate(
+        model=f"the 3D model at level '{level.value}'",
+        fields=(f"mesh.fem3d.{level.value}",),
+        size=(
+            f"about {format_count(counts.tetrahedra)} tetrahedra and {format_count(dofs)} DOFs (chordwise_nodes = "
+            f"{sizes.chordwise_nodes}, span_layers = {sizes.span_layers}, thickness_elements = "
+            f"{sizes.thickness_elements})"
+        ),
+        memory_bytes=max(assembly, factorisation),
+        advice="use fewer nodes, layers or thickness elements at that level, or a coarser level (--mesh)",
+    )
+
+
+def build_foil_model(
+    case: Case,
+    mesh: FoilMesh | None = None,
+    *,
+    settings: Fem3dSettings = Fem3dSettings(),
+    level: MeshLevel | None = None,
+    element: SolidElement | None = None,
+    skin_model: SkinModel | None = None,
+    solver: SparseSolver | None = None,
+    skin_mesh: FoilMesh | None = None,
+    clamped_nodes: ArrayLike | None = None,
+    clamp: RootClamp | None = None,
+) -> FoilModel:
+    """Mesh (unless given), assemble, tie, clamp and factorise the 3D foil of a case.
+
+    Parameters
+    ----------
+    case
+        The foil, its lay-up and core.
+    mesh
+        The foam mesh (default: `foil_mesh` at ``level``).
+    settings
+        The 3D model's settings (a case file's ``[mesh.fem3d]``): they give the defaults of the options
+        below.
+    level
+        Mesh level when meshing here.
+    element, skin_model, solver
+        Override the case's settings.
+    skin_mesh
+        A separate mesh whose surface carries the skin (non-matching tie); default: shared nodes.
+    clamped_nodes
+        Foam nodes fixed at the root (default: the root face's nodes). Fewer than three, or collinear
+        ones, raise InputError.
+    clamp
+        How the root is held (default ``settings.clamp``; see `RootClamp`).
+    """
+    element = settings.element if element is None else element
+    skin_model = settings.skin_model if skin_model is None else skin_model
+    solver = settings.solver if solver is None else solver
+    clamp = settings.clamp if clamp is None else clamp
+    times: dict[str, float] = {}
+    start = time.perf_counter()
+    if mesh is None:
+        mesh = foil_mesh(case, level, settings=settings)
+    times["mesh"] = time.perf_counter() - start
+    clamped = mesh.root_nodes if clamped_nodes is None else np.unique(np.asarray(clamped_nodes, dtype=np.int64))
+    _check_clamp(mesh.nodes[clamped])
+    if case.core is None:
+        raise InputError("core", "the 3D model needs a core material filling the skin")
+
+    start = time.perf_counter()
+    space = foam_space(mesh, element)
+    k_foam = foam_stiffness(space, core_stiffness(case.core))
+
+    # The skin points and wetted faces.
+    if skin_mesh is None:
+        wetted, on_tip = _skin_faces(mesh)
+        skin_nodes, local_faces = np.unique(wetted, return_inverse=True)
+        skin_points = mesh.nodes[skin_nodes]
+        local_faces = local_faces.reshape(-1, 3)
+    else:
+        wetted, on_tip = _skin_faces(skin_mesh)
+        skin_index, local_faces = np.unique(wetted, return_inverse=True)
+        skin_points = skin_mesh.nodes[skin_index]
+        local_faces = local_faces.reshape(-1, 3)
+        skin_nodes = None
+    skin = skin_surface(case, skin_points, local_faces)
+    if not settings.tip_skin:
+        skin = _without_tip_laminate(skin, on_tip)
+    laminated = skin.region >= 0
+    n_skin = len(skin_points)
+
+    # DOF layout.
+    n_foam = space.n_dofs
+    if skin_nodes is not None:
+        skin_translation = 3 * skin_nodes[:, None] + np.arange(3)
+        next_dof = n_foam
+    else:
+        skin_translation = n_foam + 3 * np.arange(n_skin)[:, None] + np.arange(3)
+        next_dof = n_foam + 3 * n_skin
+    skin_rotation = np.full((n_skin, 3), -1, dtype=np.int64)
+    if skin_model is SkinModel.SHELL:
+        k_shell, shell_points = _shell_stiffness(skin, laminated)
+        skin_rotation[shell_points] = next_dof + 3 * np.arange(len(shell_points))[:, None] + np.arange(3)
+        next_dof += 3 * len(shell_points)
+        shell_map = np.column_stack([skin_translation[shell_points], skin_rotation[shell_points]]).ravel()
+    n_full = next_dof
+    layout = DofLayout(n_foam, skin_translation, skin_rotation, n_full)
+
+    stiffness = sp.csr_matrix((n_full, n_full))
+    stiffness = stiffness + _scatter(k_foam, np.arange(n_foam), n_full)
+    if skin_model is SkinModel.SHELL:
+        stiffness = stiffness + _scatter(k_shell, shell_map, n_full)
+    else:
+        a = skin_stiffness_matrices(skin).a
+        sub = SkinSurface(
+            skin.points,
+            skin.faces[laminated],
+            skin.region[laminated],
+            skin.on_tip[laminated],
+            skin.frames[laminated],
+            skin.laminates,
+            skin.angle_reference,
+        )
+        stiffness = stiffness + _scatter(membrane_stiffness(sub, a[laminated]), skin_translation.ravel(), n_full)
+
+    # Ties: T (n_full, n_reduced).
+    slave_rows: list[IntArray] = []
+    master_cols: list[IntArray] = []
+    weights: list[FloatArray] = []
+    if skin_nodes is not None and element is SolidElement.TET10:
+        # Mid-edge foam DOFs follow the shell's edge field: the straight-edge average plus, for a shell,
+        # (theta_a - theta_b) x (x_b - x_a) / 8 (Allman's quadratic in-plane edge mode and the cubic
+        # Hermite edge deflection of DKT, both exact for rigid motions).
+        edge_dofs, ends = _edge_ties(space, skin_nodes[skin.faces[laminated]])
+        for c in range(3):
+            for end in range(2):
+                slave_rows.append(3 * edge_dofs + c)
+                master_cols.append(3 * ends[:, end] + c)
+                weights.append(np.full(len(edge_dofs), 0.5))
+        if skin_model is SkinModel.SHELL:
+            skin_of_node = np.full(mesh.n_nodes, -1, dtype=np.int64)
+            skin_of_node[skin_nodes] = np.arange(n_skin)
+            chord = mesh.nodes[ends[:, 1]] - mesh.nodes[ends[:, 0]]
+            slave = 3 * edge_dofs[:, None] + np.arange(3)
+            for end, scale in ((0, 0.125), (1, -0.125)):
+                rotation = skin_rotation[skin_of_node[ends[:, end]]]
+                _append_cross(slave_rows, master_cols, weights, slave, rotation, scale * chord)
+    projection: SurfaceProjection | None = None
+    if skin_nodes is None:
+        projection = project_on_surface(space, mesh.surface_faces(include_tip=True), skin_points)
+        for c in range(3):
+            slave_rows.append(np.repeat(skin_translation[:, c], projection.dofs.shape[1]))
+            master_cols.append((3 * projection.dofs + c).ravel())
+            weights.append(projection.weights.ravel())
+        if skin_model is SkinModel.SHELL:
+            # u_skin += theta x gap (rigid link across the projection gap)
+            has = skin_rotation[:, 0] >= 0
+            gap = skin_points - projection.points
+            _append_cross(slave_rows, master_cols, weights, skin_translation[has], skin_rotation[has], gap[has])
+    if clamp is RootClamp.FREE_WARPING:
+        _append_mean_plane_constraint((mesh, skin, skin_nodes, case.core.e1), clamped, slave_rows, master_cols, weights)
+    transformation = None
+    if slave_rows:
+        rows = np.concatenate(slave_rows)
+        cols = np.concatenate(master_cols)
+        vals = np.concatenate(weights)
+        slaves = np.unique(rows)
+        masters = np.setdiff1d(np.arange(n_full), slaves)
+        reduced_index = np.full(n_full, -1, dtype=np.int64)
+        reduced_index[masters] = np.arange(len(masters))
+        dependency = _resolved(rows, cols, vals, n_full)[:, masters]
+        identity = sp.coo_matrix(
+            (np.ones(len(masters)), (masters, np.arange(len(masters)))), shape=(n_full, len(masters))
+        )
+        transformation = (identity + dependency).tocsr()
+        reduced_matrix = (transformation.T @ stiffness @ transformation).tocsr()
+    else:
+        masters = np.arange(n_full)
+        reduced_index = np.arange(n_full)
+        reduced_matrix = stiffness
+
+    # Clamp: foam DOFs on the root (nodes and, for TET10, the edges between root nodes) and the shell
+    # rotations there.
+    clamped_scalar = [clamped]
+    if element is SolidElement.TET10:
+        is_clamped = np.zeros(mesh.n_nodes, bool)
+        is_clamped[clamped] = True
+        on_root = is_clamped[space.edges].all(axis=1)
+        clamped_scalar.append(mesh.n_nodes + np.flatnonzero(on_root))
+    scalar = np.concatenate(clamped_scalar)
+    components = np.array([0, 2]) if clamp is RootClamp.FREE_WARPING else np.arange(3)
+    fixed_full = [(3 * scalar[:, None] + components).ravel()]
+    root_skin = np.abs(skin_points[:, 1] - mesh.nodes[clamped, 1].max()) <= 1e-9 * mesh.span
+    if skin_nodes is not None:
+        is_clamped = np.zeros(mesh.n_nodes, bool)
+        is_clamped[clamped] = True
+        root_skin = is_clamped[skin_nodes]
+    rotation_fixed = skin_rotation[root_skin & (skin_rotation[:, 0] >= 0)].ravel()
+    if clamp is not RootClamp.FULL:
+        rotation_fixed = rotation_fixed[:0]
+    fixed_full.append(rotation_fixed)
+    fixed = reduced_index[np.concatenate(fixed_full)]
+    fixed = np.unique(fixed[fixed >= 0])
+    free = np.setdiff1d(np.arange(reduced_matrix.shape[0]), fixed)
+    free_matrix = reduced_matrix[free][:, free].tocsr()
+    times["assemble"] = time.perf_counter() - start
+
+    start = time.perf_counter()
+    factorization = factorize(free_matrix, solver)
+    times["factorize"] = time.perf_counter() - start
+    return FoilModel(
+        case=case,
+        mesh=mesh,
+        space=space,
+        skin=skin,
+        skin_nodes=skin_nodes,
+        skin_model=skin_model,
+        layout=layout,
+        stiffness=stiffness,
+        transformation=transformation,
+        reduced_dofs=masters,
+        free=free,
+        reduced_stiffness=free_matrix,
+        factorization=factorization,
+        foam_density_factor=foam_density_correction(case, mesh, skin),
+        times=times,
+    )
+
+
+def _without_tip_laminate(skin: SkinSurface, on_tip: NDArray[np.bool_]) -> SkinSurface:
+    region = skin.region.copy()
+    region[on_tip] = -1
+    return SkinSurface(skin.points, skin.faces, region, skin.on_tip, skin.frames, skin.laminates, skin.angle_reference)

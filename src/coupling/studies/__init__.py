@@ -1,5 +1,0 @@
-"""Studies built on the solvers: mesh convergence, 1D-vs-3D comparison, sweeps."""
-
-from coupling.studies.gci import ConvergenceStudy, grid_convergence
-
-__all__ = ["ConvergenceStudy", "grid_convergence"]
