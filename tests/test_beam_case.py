@@ -11,6 +11,7 @@ import pytest
 from beam1d import (
     beam_from_case,
     bend_twist_ratio,
+    linear_stiffness,
     mid_chord_point,
     named_loads,
     solve,
@@ -20,6 +21,7 @@ from beam1d import (
 from beam1d.section import analyze, bend_twist_corrected, section_from_case
 from beam_reference import closed_form_cantilever
 from hydrofoil import BeamClamp, BeamSettings, load_case, net_upward_force, parse_load
+from round_off import EPS, solve_tolerance
 
 
 @pytest.fixture(scope="module")
@@ -33,21 +35,29 @@ def section(case):
     return analyze(section_from_case(case, y=0.0), case.section_mesh)
 
 
-def test_reference_load_bends_the_foil_up_and_twists_it_nose_up(case, section) -> None:
+@pytest.fixture(scope="module")
+def end_compliance(case):
+    """The root clamp's end compliance (a prism solve of a few seconds), computed once per module."""
+    from beam1d.section import case_end_compliance
+
+    return case_end_compliance(case)
+
+
+def test_reference_load_bends_the_foil_up_and_twists_it_nose_up(case, section, end_compliance) -> None:
     """`reference` (weight + buoyancy): the foil is lighter than the water it displaces, so it bends
     up; its -30 deg lay-up (S45 > 0, docs/conventions.md) twists it nose-up although buoyancy, acting
     behind the shear centre, alone would twist it nose-down: with K45 = 0 the twist is smaller.
     The lumped net force equals the case's thin-wall bookkeeping (hydrofoil.net_upward_force) to 1 %
     (the thin-wall skin area errs by about t/R; the section mesh gives the FE mass).
     """
-    model = beam_from_case(case, sections=section)
+    model = beam_from_case(case, sections=section, end_compliance=end_compliance)
     loads = named_loads(model, case, parse_load("reference"))
     assert loads.resultant(model)[2] == pytest.approx(net_upward_force(case), rel=0.01)
     point = mid_chord_point(case, case.station_y)
     coupled = station_response(solve(model, loads, case.beam), case.station_y, point)
     assert coupled.vertical_displacement > 0.0
     assert coupled.twist > 0.0
-    uncoupled_model = beam_from_case(case, sections=section, k45_scale=0.0)
+    uncoupled_model = beam_from_case(case, sections=section, k45_scale=0.0, end_compliance=end_compliance)
     uncoupled = station_response(solve(uncoupled_model, loads, case.beam), case.station_y, point)
     assert uncoupled.twist < coupled.twist
     assert section.compliance_about(section.shear_center)[3, 4] > 0.0
@@ -60,8 +70,11 @@ def test_bend_twist_ratio_equals_the_coupled_closed_form(case, section) -> None:
 
     The element is exact at the nodes under end loads, and the station (1.19 m) lies inside an element
     where the beam interpolates linearly: against the closed form interpolated the same way between
-    the element's nodes the tolerance is round-off (1e-8); against the exact closed form at the station
-    it is the interpolation error, O(h^2) ~ 2e-4 for 40 elements (tolerance 1e-3). For information the
+    the element's nodes the tolerance is round-off, 100 cond(K) eps of the clamped stiffness (measured
+    1.5e-14); against the exact closed form at the station it is the interpolation error, O(h^2) ~ 2e-4
+    for 40 elements (tolerance 1e-3, measured 1.8e-4). The nonlinear solver's ratio differs by the
+    geometric terms, of the order of the squared rotations at the 20 N tip force, (0.02 rad)^2 ~ 5e-4
+    (measured 7.5e-4, deterministic: Newton converges to 1e-9; tolerance 1e-3). For information the
     seed paper's Abaqus 1D gave 35.2 deg/m. The closed form is beam theory's: the beam here has beam
     theory's free-warping clamp (the restrained one adds a rigid root motion,
     tests/test_section_end_effects.py).
@@ -88,24 +101,30 @@ def test_bend_twist_ratio_equals_the_coupled_closed_form(case, section) -> None:
     interpolated = ratio_of(
         (1 - xi) * displacement[0] + xi * displacement[1], (1 - xi) * rotation[0] + xi * rotation[1]
     )
-    assert ratio.ratio_deg_per_m == pytest.approx(interpolated, rel=1e-8)
+    tolerance = solve_tolerance(linear_stiffness(model, free_only=True))
+    assert ratio.ratio_deg_per_m == pytest.approx(interpolated, rel=tolerance)
     assert ratio.ratio_deg_per_m == pytest.approx(ratio_of(displacement[2], rotation[2]), rel=1e-3)
     assert ratio.ratio_deg_per_m > 0.0
     nonlinear = bend_twist_ratio(model, case)  # the case's own (nonlinear) solver: small loads, same slope
     assert nonlinear.ratio_deg_per_m == pytest.approx(ratio.ratio_deg_per_m, rel=1e-3)
 
 
-def test_cli_structure_1d_record(case, section, capsys, tmp_path, monkeypatch) -> None:
+def test_cli_structure_1d_record(case, section, end_compliance, capsys, tmp_path, monkeypatch) -> None:
     """`foilfsi structure --model 1d --load ... --json` prints the keys of docs/cli.md, the extras
     (K45 factor, bend-twist ratio, section time apart) and writes the VTU; the text form prints the
-    bend-twist ratio. The section analysis is reused from the fixture (monkeypatched) to keep the
-    test fast; the record's numbers must equal the direct API's (same code path; 1e-9: the command
-    computes its own end compliance of the clamp, whose multithreaded sparse solve repeats to ~1e-11)."""
+    bend-twist ratio. The section analysis and the end compliance of the clamp are computed once (the
+    fixtures) and reused by the command (monkeypatched), which keeps the test fast and the comparison deterministic:
+    computed twice, the end compliance's multithreaded sparse solve (PARDISO) would differ by
+    round-off that depends on the thread count (1e-11 measured under load). With the same inputs the
+    record's numbers equal the direct API's (same code path, single-threaded beam solve, JSON floats
+    round-trip exactly): 4 eps leaves room for a reordered sum only."""
     import beam1d.build
+    import beam1d.section
     from coupling.cli import main
     from coupling.commands.structure import _format
 
     monkeypatch.setattr(beam1d.build, "_analysed_sections", lambda case, stations: ([section] * len(stations), 1.5))
+    monkeypatch.setattr(beam1d.section, "case_end_compliance", lambda case: end_compliance)
     vtu = tmp_path / "beam.vtu"
     code = main(["structure", "--model", "1d", "--load", "tip-force:10@0.25", "--json", "--vtu", str(vtu)])
     assert code == 0
@@ -117,14 +136,14 @@ def test_cli_structure_1d_record(case, section, capsys, tmp_path, monkeypatch) -
     assert record["model"] == "1d" and record["load"] == "tip-force:10@0.25" and record["time_s"]["section"] == 1.5
     assert record["station"]["y_m"] == pytest.approx(1.19)
     assert record["k45_scale"] == case.beam.k45_scale
-    model = beam_from_case(case, sections=section)
+    model = beam_from_case(case, sections=section, end_compliance=end_compliance)
     direct = station_response(
         solve(model, named_loads(model, case, parse_load("tip-force:10@0.25")), case.beam),
         case.station_y,
         mid_chord_point(case, case.station_y),
     )
-    assert record["station"]["vertical_displacement_m"] == pytest.approx(direct.vertical_displacement, rel=1e-9)
-    assert record["station"]["twist_deg"] == pytest.approx(direct.twist_deg, rel=1e-9)
+    assert record["station"]["vertical_displacement_m"] == pytest.approx(direct.vertical_displacement, rel=4 * EPS)
+    assert record["station"]["twist_deg"] == pytest.approx(direct.twist_deg, rel=4 * EPS)
     assert record["bend_twist_ratio_deg_per_m"] > 0.0
     assert vtu.exists()
     assert "bend-twist ratio" in _format(record)
@@ -132,19 +151,23 @@ def test_cli_structure_1d_record(case, section, capsys, tmp_path, monkeypatch) -
     assert record["n_dofs"] == len(linear.dof_vector) - 6
 
 
-def test_scaled_bend_twist_equals_building_with_the_factor(case, section) -> None:
+def test_scaled_bend_twist_equals_building_with_the_factor(case, section, end_compliance) -> None:
     """Rescaling a built beam's K45 (`scaled_bend_twist`, relative factor) gives the beam built with the
-    final factor: same stiffness to round-off and the cumulative factor in ``info``. The seed paper's
-    correction 0.74 lowers the bend-twist ratio (K45 is the only change)."""
+    final factor: same stiffness to round-off (the stiffness is moved to the shear centre and back, a few
+    tens of products per entry: 64 eps of the largest term; measured 2.6 eps) and the cumulative factor
+    in ``info``. The seed paper's correction 0.74 lowers the bend-twist ratio (K45 is the only change)."""
     from beam1d import scaled_bend_twist
 
-    built = beam_from_case(case, sections=section, k45_scale=0.74)
-    rescaled = scaled_bend_twist(beam_from_case(case, sections=section, k45_scale=0.5), 0.74 / 0.5)
+    built = beam_from_case(case, sections=section, k45_scale=0.74, end_compliance=end_compliance)
+    rescaled = scaled_bend_twist(
+        beam_from_case(case, sections=section, k45_scale=0.5, end_compliance=end_compliance), 0.74 / 0.5
+    )
     np.testing.assert_allclose(
-        rescaled.stiffness, built.stiffness, rtol=1e-12, atol=1e-12 * np.abs(built.stiffness).max()
+        rescaled.stiffness, built.stiffness, rtol=0, atol=64 * EPS * np.abs(built.stiffness).max()
     )
     assert rescaled.info["k45_scale"] == pytest.approx(0.74)
     linear = BeamSettings(nonlinear=False)
     lower = bend_twist_ratio(built, case, settings=linear).ratio_deg_per_m
-    full = bend_twist_ratio(beam_from_case(case, sections=section), case, settings=linear).ratio_deg_per_m
+    full_model = beam_from_case(case, sections=section, end_compliance=end_compliance)
+    full = bend_twist_ratio(full_model, case, settings=linear).ratio_deg_per_m
     assert 0.0 < lower < full

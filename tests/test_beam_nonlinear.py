@@ -19,6 +19,7 @@ from beam1d.elements import element_constitutive, internal_forces, linear_elemen
 from beam1d.rotations import exp_map
 from beam_reference import I_VERTICAL, E, coupled_section, isotropic_section
 from hydrofoil.errors import ConvergenceError
+from round_off import EPS
 
 
 @pytest.mark.parametrize("predictor", [Predictor.CHAIN, Predictor.NEWTON])
@@ -28,7 +29,8 @@ def test_tip_moment_rolls_the_cantilever_into_a_circle(predictor: Predictor) -> 
 
     A 1 % of L target would be loose. Under a pure moment every element of the one-point
     element is a chord of the circle at its exact length, so the polygon closes exactly: the tolerance
-    is the Newton tolerance (1e-6 L leaves margin for it).
+    is the Newton tolerance, 1e-9 of the load (1e-6 L on the closure and 1e-8 on rotations and radii leave
+    margin for it; measured 1.4e-11 L and 7e-11).
     """
     length = 1.0
     model = straight_beam(length, 20, isotropic_section())
@@ -117,16 +119,21 @@ def test_small_loads_nonlinear_equals_linear() -> None:
 
 
 def test_tangent_is_the_derivative_of_the_internal_forces() -> None:
-    """The complex-step tangent equals the linear element stiffness at the reference state (round-off,
-    1e-12) and central finite differences of the internal forces in a strongly deformed state
-    (h = 1e-6: truncation ~ h^2 and cancellation ~ 1e-16/h, so 1e-7 relative).
+    """The complex-step tangent equals the linear element stiffness at the reference state and central
+    finite differences of the internal forces in a strongly deformed state.
+
+    A complex-step derivative has no subtractive cancellation (Squire & Trapp, SIAM Rev. 40, 1998): its
+    round-off is that of evaluating the forces, a few tens of operations per entry, 64 eps (measured
+    0.6 eps). The central difference with h = 1e-6 errs by the truncation ~ h^2 and the cancellation
+    ~ eps / h, relative to the tangent; 100 (h^2 + eps/h) = 2.2e-8 leaves room for the ratio of the
+    forces to the tangent's entries (measured 3e-11).
     """
     model = straight_beam(1.0, 3, coupled_section())
     constitutive = element_constitutive(model)
     identity = np.broadcast_to(np.eye(3), (model.n_nodes, 3, 3))
     at_rest = tangent_stiffness(model, model.nodes, identity, constitutive)
     linear = linear_element_stiffness(model, constitutive)
-    assert np.abs(at_rest - linear).max() <= 1e-12 * np.abs(linear).max()
+    assert np.abs(at_rest - linear).max() <= 64 * EPS * np.abs(linear).max()
 
     rng = np.random.default_rng(7)
     positions = model.nodes + 0.05 * rng.normal(size=model.nodes.shape)
@@ -148,12 +155,16 @@ def test_tangent_is_the_derivative_of_the_internal_forces() -> None:
         plus, _ = internal_forces(model, plus_x, plus_r, constitutive)
         minus, _ = internal_forces(model, minus_x, minus_r, constitutive)
         difference = (plus[0] - minus[0]) / (2 * step)
-        assert np.abs(difference - tangent[0, :, column]).max() <= 1e-7 * np.abs(tangent[0]).max()
+        assert (
+            np.abs(difference - tangent[0, :, column]).max() <= 100 * (step**2 + EPS / step) * np.abs(tangent[0]).max()
+        )
 
 
 def test_internal_forces_balance_in_any_configuration() -> None:
     """Each element's nodal forces sum to zero and their moments about any point vanish, for an
-    arbitrary configuration (Newton's third law of the discrete element; round-off 1e-12).
+    arbitrary configuration (Newton's third law of the discrete element). Round-off: the two nodal
+    forces are one resultant with both signs (4 eps); the moments add four cross products with arms up
+    to 1.2 m (32 eps of the force times the arm; measured 0.5 eps).
     """
     model = straight_beam(1.0, 4, coupled_section())
     rng = np.random.default_rng(11)
@@ -161,7 +172,7 @@ def test_internal_forces_balance_in_any_configuration() -> None:
     rotations = exp_map(rng.normal(size=(model.n_nodes, 3)))
     forces, _ = internal_forces(model, positions, rotations, element_constitutive(model))
     size = np.abs(forces).max()
-    np.testing.assert_allclose(forces[:, :3] + forces[:, 6:9], 0.0, atol=1e-12 * size)
+    np.testing.assert_allclose(forces[:, :3] + forces[:, 6:9], 0.0, atol=4 * EPS * size)
     point = rng.normal(size=3)
     moments = (
         np.cross(positions[:-1] - point, forces[:, :3])
@@ -169,28 +180,32 @@ def test_internal_forces_balance_in_any_configuration() -> None:
         + forces[:, 3:6]
         + forces[:, 9:12]
     )
-    np.testing.assert_allclose(moments, 0.0, atol=1e-11 * size)
+    arm = max(1.0, np.abs(positions - point).max())
+    np.testing.assert_allclose(moments, 0.0, atol=32 * EPS * size * arm)
 
 
 def test_root_reaction_balances_the_loads_in_the_deformed_state() -> None:
     """Global equilibrium after a large deflection with rigidly linked offset forces: the root reaction
     balances the applied forces, and their moments about the root with the link arms turned with the
-    sections (statics of the deformed body; tolerance 1e-8 of the applied moment from the Newton
-    tolerance 1e-10).
+    sections (statics of the deformed body). Newton stops when the out-of-balance load is below 1e-10
+    of the applied load (one norm over the free DOFs): the sum of the nodal out-of-balance forces is
+    then below sqrt(n_nodes) 1e-10 of it, and their moments below (1 + L) times that (measured 7e-12).
     """
     model = straight_beam(1.0, 30, isotropic_section())
     tip = model.nodes[-1]
     loads = linked_point_forces(
         model, tip + np.array([[0.05, 0.0, 0.0], [-0.05, 0.0, 0.02]]), [[0, 0, 150.0], [0, 40.0, 90.0]]
     )
-    solution = solve_nonlinear(model, loads, load_steps=4, tolerance=1e-10)
+    newton = 1e-10
+    solution = solve_nonlinear(model, loads, load_steps=4, tolerance=newton)
     assert solution.displacements[-1, 2] > 0.2  # large deflection indeed
     reaction = solution.reactions
     applied = loads.nodal_vector(solution.rotations)
     arms = solution.positions - solution.positions[0]
     total_moment = applied[:, 3:].sum(axis=0) + np.cross(arms, applied[:, :3]).sum(axis=0)
-    np.testing.assert_allclose(reaction[:3], -applied[:, :3].sum(axis=0), atol=1e-8 * 200)
-    np.testing.assert_allclose(reaction[3:], -total_moment, atol=1e-8 * np.abs(total_moment).max())
+    out_of_balance = np.sqrt(model.n_nodes) * newton * np.linalg.norm(applied)
+    np.testing.assert_allclose(reaction[:3], -applied[:, :3].sum(axis=0), rtol=0, atol=out_of_balance)
+    np.testing.assert_allclose(reaction[3:], -total_moment, rtol=0, atol=(1.0 + np.abs(arms).max()) * out_of_balance)
 
 
 def test_non_convergence_raises_with_the_residual_history() -> None:
@@ -202,4 +217,4 @@ def test_non_convergence_raises_with_the_residual_history() -> None:
         solve_nonlinear(model, loads, load_steps=1, max_iterations=1, max_bisections=0)
     history = caught.value.history
     assert len(history) == 2 and all("residual_norm" in record for record in history)
-    assert history[-1]["residual_norm"] > 1e-9 * history[0]["residual_norm"]
+    assert history[-1]["residual_norm"] > 1e-9 * history[0]["residual_norm"]  # above the Newton tolerance

@@ -1,0 +1,50 @@
+"""Round-off tolerances shared by the tests (not a test module).
+
+A tolerance that is only there for round-off is written from the precision of float64 and, for a
+linear solve, from the condition of the system, so that its size has a reason:
+
+* ``EPS`` (2.2e-16) is the machine epsilon of float64, twice the unit round-off u.
+* An identity evaluated in a few operations (a closed form recomputed, a rotation applied, a sum of
+  n terms) errs by at most about (number of operations) x u x (size of the terms); a sum of n terms
+  by n u sum |terms| (N. J. Higham, "Accuracy and Stability of Numerical Algorithms", 2nd ed., SIAM,
+  2002, §4.2). Tests write such tolerances as ``count * EPS * scale`` with the count said beside.
+* A backward-stable solve of K u = f has a relative forward error up to about cond(K) u (Higham
+  2002, §7.1) and a residual ||K u - f|| of a small multiple of u ||K|| ||u||. The condition that
+  matters is that of K after Jacobi scaling (the sparse direct solvers equilibrate the system, and
+  the scaling removes the units mixed in one system: rotations and translations, membrane and
+  bending). `solve_tolerance` is 100 cond(D K D) EPS: the factor 100 covers the recovery of strains
+  or reactions from the solution and the different summation orders of solver builds, BLAS kernels
+  and thread counts (the machine may run other jobs, so a multithreaded solver need not repeat its
+  round-off from one run to the next).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["EPS", "scaled_condition", "solve_tolerance"]
+
+EPS = float(np.finfo(float).eps)
+
+
+def scaled_condition(matrix, fixed=()) -> float:
+    """2-norm condition number of the free block of ``matrix`` after symmetric Jacobi scaling.
+
+    Parameters
+    ----------
+    matrix
+        Square matrix (n, n), dense or scipy.sparse (made dense here: for the small systems of the
+        tests only).
+    fixed
+        Indices of the prescribed DOFs, removed from both sides.
+    """
+    dense = matrix.toarray() if hasattr(matrix, "toarray") else np.asarray(matrix, dtype=float)
+    free = np.setdiff1d(np.arange(dense.shape[0]), np.asarray(fixed, dtype=int))
+    block = dense[np.ix_(free, free)]
+    scale = 1.0 / np.sqrt(np.abs(np.diag(block)))
+    return float(np.linalg.cond(block * np.outer(scale, scale)))
+
+
+def solve_tolerance(matrix, fixed=(), factor: float = 100.0) -> float:
+    """``factor`` cond(D K_ff D) EPS: the relative round-off a backward-stable solve may show (module doc)."""
+    return factor * EPS * scaled_condition(matrix, fixed)
