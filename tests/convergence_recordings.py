@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from coupling import record
+from round_off import EPS
 
 
 def check_convergence_recording(
@@ -21,8 +22,9 @@ def check_convergence_recording(
     that the summary has no Python reprs and that entity parts survive rerun's name normalisation
     (``.``, ``-``, spaces to ``_``) unchanged; return the summary.
 
-    Tolerance 1e-12 relative: the recording stores the same float64 differences the record's values
-    give, computed once each way (a few roundings of ~1e-16).
+    Round-off: the recording stores the float64 differences 100 (v - v_ref) / |v_ref| that the record's
+    values give, computed once each way; an other order of the operations (100 v / |v_ref| first)
+    rounds at most a few times on 100 |v| / |v_ref|, so 16 eps of that (measured 0).
     """
     from rerun.chunk import RrdReader
 
@@ -33,8 +35,9 @@ def check_convergence_recording(
         reference = quantity["extrapolated"] if math.isfinite(order) else values[-1]
         sizes, logged = record.read_series(path, entity, timeline=timeline)
         assert len(sizes) == len(values) and np.all(np.diff(sizes) > 0)
+        round_off = 16 * EPS * 100.0 * np.abs(values).max() / abs(reference)
         np.testing.assert_allclose(
-            logged, (100.0 * (values - reference) / abs(reference))[::-1], rtol=1e-12, atol=1e-13
+            logged, (100.0 * (values - reference) / abs(reference))[::-1], rtol=0, atol=round_off
         )
     (summary,) = record.read_component(path, "/summary", "TextDocument:text")
     assert "array(" not in summary and "{'" not in summary and "## Levels" in summary

@@ -16,13 +16,20 @@ linear solve, from the condition of the system, so that its size has a reason:
   or reactions from the solution and the different summation orders of solver builds, BLAS kernels
   and thread counts (the machine may run other jobs, so a multithreaded solver need not repeat its
   round-off from one run to the next).
+* The warping system of a section analysis is a saddle-point system (the rigid warping modes are
+  constrained), too large for a dense condition number: `warping_condition` estimates its 1-norm
+  condition after Jacobi scaling with Hager's method as refined by Higham (N. J. Higham, F. Tisseur,
+  SIAM J. Matrix Anal. Appl. 21 (2000) 1185-1201; `scipy.sparse.linalg.onenormest` with one probe
+  vector, which makes it deterministic), and `warping_solve_tolerance` is 100 times it times EPS.
+  Thin walls, small elements and soft cores make it large (1e3 for a 10 x 10 square, 3e8 for the
+  default foil), so it bounds what a solve may do, well above what the tests measure.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["EPS", "scaled_condition", "solve_tolerance"]
+__all__ = ["EPS", "scaled_condition", "solve_tolerance", "warping_condition", "warping_solve_tolerance"]
 
 EPS = float(np.finfo(float).eps)
 
@@ -48,3 +55,36 @@ def scaled_condition(matrix, fixed=()) -> float:
 def solve_tolerance(matrix, fixed=(), factor: float = 100.0) -> float:
     """``factor`` cond(D K_ff D) EPS: the relative round-off a backward-stable solve may show (module doc)."""
     return factor * EPS * scaled_condition(matrix, fixed)
+
+
+def warping_condition(mesh) -> float:
+    """Estimated 1-norm condition number of the Jacobi-scaled warping system of a section mesh.
+
+    The system is [[E, D], [D', 0]] of `beam1d.section.solver` (E the in-plane warping stiffness, D
+    the six rigid warping modes), with E scaled by diag(E)^-1/2 on both sides and each mode scaled to
+    unit norm (module doc).
+    """
+    import scipy.sparse as sparse
+    import scipy.sparse.linalg as sparse_linalg
+
+    from beam1d.section.solver import assemble_warping_system
+
+    system = assemble_warping_system(mesh)
+    scale = 1.0 / np.sqrt(system.e.diagonal())
+    modes = system.rigid_modes() * scale[:, None]
+    modes = sparse.csc_matrix(modes / np.linalg.norm(modes, axis=0))
+    stiffness = sparse.diags(scale) @ system.e @ sparse.diags(scale)
+    saddle = sparse.bmat([[stiffness, modes], [modes.T, None]], format="csc")
+    factor = sparse_linalg.splu(
+        saddle, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
+    )
+    n = saddle.shape[0]
+    inverse = sparse_linalg.LinearOperator(
+        (n, n), matvec=factor.solve, rmatvec=lambda rhs: factor.solve(rhs, trans="T"), dtype=float
+    )
+    return float(sparse_linalg.onenormest(saddle, t=1) * sparse_linalg.onenormest(inverse, t=1))
+
+
+def warping_solve_tolerance(mesh, factor: float = 100.0) -> float:
+    """``factor`` cond(warping system) EPS: the relative round-off a section analysis may show (module doc)."""
+    return factor * EPS * warping_condition(mesh)

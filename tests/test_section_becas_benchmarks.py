@@ -16,7 +16,10 @@ meshes are built in (X, Y) and handed to the solver as our (x, z) = (Y, X), and 
 after `becas_stiffness_order` (our index k is BECAS index [2, 1, 0, 5, 4, 3][k]). A BECAS shear centre
 (X, Y) is our (z, x).
 
-Tolerance: 0.1 %; the references carry four significant digits (rounding <= 0.013 %).
+Tolerance: 0.1 %; the references carry four significant digits (rounding <= 0.013 %). Terms and
+centres that vanish by symmetry are round-off of the warping solve: `round_off.warping_solve_tolerance`,
+100 cond eps of the section's warping system (4e-11 for the square, 3e-7 for the thin half tube;
+measured at most 0.1 eps); the area is a sum over the n elements (n eps).
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ import pytest
 
 from beam1d.section import ElementGroup, ElementKind, SectionMesh, analyze_mesh, becas_stiffness_order, global_stiffness
 from hydrofoil import OrthotropicMaterial
+from round_off import EPS, warping_solve_tolerance
 
 ISOTROPIC = OrthotropicMaterial("S1 isotropic", 100.0, 100.0, 100.0, 0.2, 0.2, 0.2, 41.667, 41.667, 41.667, 1.0)
 ORTHOTROPIC = OrthotropicMaterial("S3 orthotropic", 480.0, 120.0, 120.0, 0.19, 0.26, 0.19, 60.0, 50.0, 60.0, 1.0)
@@ -71,16 +75,16 @@ def _s3_stiffness(theta_deg: float) -> np.ndarray:
 
 def test_becas_s1_isotropic_square() -> None:
     """S1: K11 = K22 = 0.34899, K33 = 1.0, K44 = K55 = 8.3384e-4, K66 = 5.9084e-4; centres at 0."""
-    stiffness, properties = _becas_stiffness(
-        _mesh_from_becas_grid(_square_grid(), global_stiffness(ISOTROPIC, np.eye(3)))
-    )
+    mesh = _mesh_from_becas_grid(_square_grid(), global_stiffness(ISOTROPIC, np.eye(3)))
+    stiffness, properties = _becas_stiffness(mesh)
     reference = [3.4899e-1, 3.4899e-1, 1.0, 8.3384e-4, 8.3384e-4, 5.9084e-4]
     np.testing.assert_allclose(np.diag(stiffness), reference, rtol=1e-3)
+    round_off = warping_solve_tolerance(mesh)
     off_diagonal = stiffness - np.diag(np.diag(stiffness))
-    assert np.abs(off_diagonal).max() < 1e-9
-    np.testing.assert_allclose(properties.shear_center, 0.0, atol=1e-10)
-    np.testing.assert_allclose(properties.tension_center, 0.0, atol=1e-10)
-    assert properties.area == pytest.approx(0.01, rel=1e-12)
+    assert np.abs(off_diagonal).max() < round_off * np.abs(stiffness).max()
+    np.testing.assert_allclose(properties.shear_center, 0.0, atol=round_off * 0.1)  # 0.1 m: the side
+    np.testing.assert_allclose(properties.tension_center, 0.0, atol=round_off * 0.1)
+    assert properties.area == pytest.approx(0.01, rel=mesh.n_elements * EPS)
 
 
 @pytest.mark.parametrize(
@@ -93,14 +97,16 @@ def test_becas_s1_isotropic_square() -> None:
 )
 def test_becas_s3_orthotropic_square(theta_deg: float, diagonal: list[float], k13: float, k46: float) -> None:
     """S3 at 0, 22.5 and 90 deg: diagonal, shear-extension K13 and bend-twist K46 (signs included)."""
-    stiffness, _ = _becas_stiffness(_mesh_from_becas_grid(_square_grid(), _s3_stiffness(theta_deg)))
+    mesh = _mesh_from_becas_grid(_square_grid(), _s3_stiffness(theta_deg))
+    stiffness, _ = _becas_stiffness(mesh)
     np.testing.assert_allclose(np.diag(stiffness), diagonal, rtol=1e-3)
     if k13:
         assert stiffness[0, 2] == pytest.approx(k13, rel=1e-3)
         assert stiffness[3, 5] == pytest.approx(k46, rel=1e-3)
     else:  # no coupling for fibres along or across the beam axis
-        assert abs(stiffness[0, 2]) < 1e-9 * stiffness[0, 0]
-        assert abs(stiffness[3, 5]) < 1e-9 * stiffness[3, 3]
+        round_off = warping_solve_tolerance(mesh)
+        assert abs(stiffness[0, 2]) < round_off * stiffness[0, 0]
+        assert abs(stiffness[3, 5]) < round_off * stiffness[3, 3]
 
 
 def test_becas_c2_half_tube_with_shear_and_tension_centres() -> None:
@@ -108,7 +114,8 @@ def test_becas_c2_half_tube_with_shear_and_tension_centres() -> None:
     radii, angles = np.linspace(0.09, 0.1, 4), np.linspace(np.pi / 2, 3 * np.pi / 2, 60)
     angle, r = np.meshgrid(angles, radii, indexing="ij")
     grid = np.stack([r * np.cos(angle), r * np.sin(angle)], axis=-1)
-    stiffness, properties = _becas_stiffness(_mesh_from_becas_grid(grid, global_stiffness(ISOTROPIC, np.eye(3))))
+    mesh = _mesh_from_becas_grid(grid, global_stiffness(ISOTROPIC, np.eye(3)))
+    stiffness, properties = _becas_stiffness(mesh)
     reference = [4.964e-2, 6.244e-2, 2.982e-1, 1.349e-3, 1.349e-3, 9.120e-4]
     np.testing.assert_allclose(np.diag(stiffness), reference, rtol=1e-3)
     assert stiffness[2, 4] == pytest.approx(1.805e-2, rel=1e-3)
@@ -118,27 +125,31 @@ def test_becas_c2_half_tube_with_shear_and_tension_centres() -> None:
     tension_x_becas, tension_y_becas = properties.tension_center[1], properties.tension_center[0]
     assert shear_x_becas == pytest.approx(-1.206e-1, rel=1e-3)
     assert tension_x_becas == pytest.approx(-6.051e-2, rel=1e-3)
-    assert abs(shear_y_becas) < 1e-9 and abs(tension_y_becas) < 1e-9
+    round_off = warping_solve_tolerance(mesh) * 0.1  # 0.1 m: the radius; zero by symmetry
+    assert abs(shear_y_becas) < round_off and abs(tension_y_becas) < round_off
 
 
 def test_shear_center_formulas_of_section_properties_match_a_direct_load_check() -> None:
     """The C2 shear centre from `SectionProperties` is where a transverse force causes no twist.
 
     Independent of the formula in properties.py: apply a unit vertical force F3 at the computed shear
-    centre through the compliance about the origin (force plus the moment r x F) and read kappa1.
+    centre through the compliance about the origin (force plus the moment r x F) and read kappa1: zero to
+    the round-off of the solve (measured 0).
     """
     radii, angles = np.linspace(0.09, 0.1, 4), np.linspace(np.pi / 2, 3 * np.pi / 2, 60)
     angle, r = np.meshgrid(angles, radii, indexing="ij")
     grid = np.stack([r * np.cos(angle), r * np.sin(angle)], axis=-1)
-    properties = analyze_mesh(_mesh_from_becas_grid(grid, global_stiffness(ISOTROPIC, np.eye(3))))
+    mesh = _mesh_from_becas_grid(grid, global_stiffness(ISOTROPIC, np.eye(3)))
+    properties = analyze_mesh(mesh)
+    round_off = warping_solve_tolerance(mesh)
     x, z = properties.shear_center
     for force in (np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])):  # global Fx, Fz
         moment = np.cross([x, 0.0, z], force)
         resultants = np.array([force[1], force[0], force[2], moment[1], moment[0], moment[2]])  # [y, x, z] order
         strains = properties.compliance @ resultants
-        assert abs(strains[3]) < 1e-9 * np.abs(strains).max()
+        assert abs(strains[3]) < round_off * np.abs(strains).max()
     # and an axial force at the tension centre causes no bending curvature
     x, z = properties.tension_center
     moment = np.cross([x, 0.0, z], [0.0, 1.0, 0.0])
     strains = properties.compliance @ np.array([1.0, 0.0, 0.0, moment[1], moment[0], moment[2]])
-    assert np.abs(strains[4:]).max() < 1e-9 * np.abs(strains).max()
+    assert np.abs(strains[4:]).max() < round_off * np.abs(strains).max()

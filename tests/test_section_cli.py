@@ -11,6 +11,7 @@ import pytest
 
 from convergence_recordings import check_convergence_recording
 from coupling.cli import main
+from round_off import EPS, solve_tolerance
 
 SECTION_KEYS = {
     "stiffness",
@@ -43,12 +44,18 @@ def _case_with_k45_scale(tmp_path: Path, scale: float) -> Path:
 
 
 def test_section_json_holds_the_contract_keys_and_a_consistent_matrix(capsys, tmp_path) -> None:
+    """The stiffness is the inverse of the symmetric compliance: K C = I and K = K' to the round-off of
+    a 6x6 inversion, 100 cond eps of the Jacobi-scaled matrix (cond 4) relative to the products that
+    cancel (measured 4.5 eps and 0.3 eps)."""
     report = _run_json(["section", "--json", "--out", str(tmp_path)], capsys)
     assert SECTION_KEYS <= set(report)
     stiffness, compliance = np.array(report["stiffness"]), np.array(report["compliance"])
     assert stiffness.shape == compliance.shape == (6, 6)
-    np.testing.assert_allclose(stiffness @ compliance, np.eye(6), atol=1e-8)
-    np.testing.assert_allclose(stiffness, stiffness.T, rtol=1e-10, atol=1e-8 * np.abs(stiffness).max())
+    inversion = solve_tolerance(stiffness)
+    terms = np.abs(stiffness) @ np.abs(compliance)  # the size of the products that should cancel
+    assert np.all(np.abs(stiffness @ compliance - np.eye(6)) <= inversion * terms)
+    scale = np.sqrt(np.outer(np.diag(stiffness), np.diag(stiffness)))
+    assert np.all(np.abs(stiffness - stiffness.T) <= inversion * scale)
     assert report["k45_scale"] == 1.0
     assert compliance[3, 4] > 0  # upward bending twists nose-up
     assert 0.0 < report["shear_center_m"][0] < 0.25 and report["n_elements"] > 0
@@ -57,10 +64,12 @@ def test_section_json_holds_the_contract_keys_and_a_consistent_matrix(capsys, tm
 
 
 def test_section_applies_the_case_k45_scale(capsys, tmp_path) -> None:
+    """K45 scaled, K44 kept: to the round-off of the 6x6 transforms to the shear centre and back (a few
+    tens of products, 64 eps; measured 1 eps)."""
     report = _run_json(["section", "--json", "--case", str(_case_with_k45_scale(tmp_path, 0.74))], capsys)
     assert report["k45_scale"] == 0.74
-    assert report["stiffness"][3][4] == pytest.approx(0.74 * report["stiffness_uncorrected"][3][4], rel=1e-9)
-    assert report["stiffness"][3][3] == pytest.approx(report["stiffness_uncorrected"][3][3], rel=1e-9)
+    assert report["stiffness"][3][4] == pytest.approx(0.74 * report["stiffness_uncorrected"][3][4], rel=64 * EPS)
+    assert report["stiffness"][3][3] == pytest.approx(report["stiffness_uncorrected"][3][3], rel=64 * EPS)
 
 
 def test_section_text_output_names_the_twist_direction(capsys) -> None:
@@ -73,7 +82,9 @@ def test_convergence_study_writes_json_and_png(command: list[str], capsys, tmp_p
     """Four levels, every K term and the shear centre per level, observed order and GCI, plot and JSON.
 
     A coarser base mesh (4 mm skin elements, levels 16 ... 2 mm) keeps the test short; the default
-    levels run in the benchmark.
+    levels run in the benchmark. Discretisation: the second finest level lies within 0.2 % of the
+    finest (measured at most 0.028 %, the shear centre; the changes fall about 4 times per halving of
+    the elements, as h^2).
     """
     case = _edited_case(tmp_path, "skin_element_size_m = 1.0e-3", "skin_element_size_m = 4.0e-3")
     record = _run_json([*command, "--case", str(case), "--out", str(tmp_path), "--json"], capsys)

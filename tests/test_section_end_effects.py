@@ -18,6 +18,7 @@ import pytest
 
 from beam1d import (
     beam_from_case,
+    linear_stiffness,
     mid_chord_point,
     named_loads,
     solve_linear,
@@ -39,6 +40,7 @@ from beam1d.section import (
 )
 from beam_reference import closed_form_cantilever
 from hydrofoil import BeamClamp, InputError, SectionMeshSettings, isotropic_material, load_case, parse_load
+from round_off import EPS, solve_tolerance
 
 STEEL = isotropic_material("steel", 2.0e11, 0.3, 7800.0)
 
@@ -105,7 +107,8 @@ def test_beam_with_end_compliance_is_the_clamped_beam_moved_rigidly() -> None:
     """A straight cantilever under a tip force and torque: with an end compliance C its far field is the
     closed-form clamped cantilever (`closed_form_cantilever`, exact for this element) plus the rigid
     motion q = C R of the root, R the root resultants (force and moment of the tip loads about the
-    root). Linear: to round-off; nonlinear under small loads: to the geometric nonlinearity (1e-4)."""
+    root). Linear: to round-off, 100 cond(K) eps of the clamped stiffness (3.7e-9; measured 2e-12);
+    nonlinear under small loads: to the geometric nonlinearity (1e-4)."""
     mesh = i_section_mesh(0.105, 0.105, 0.005, STEEL)
     # the root motion alone: without a strain map the beam keeps the compliance's kinematics (the
     # strain map's shear-force kinematics are checked against the extruded solid below)
@@ -132,15 +135,20 @@ def test_beam_with_end_compliance_is_the_clamped_beam_moved_rigidly() -> None:
     translation, turn = motion[:3][[1, 0, 2]], motion[3:][[1, 0, 2]]
     arms = beam.nodes - beam.nodes[0]
     expected = displacement + translation + np.cross(turn, arms)
-    np.testing.assert_allclose(linear.displacements, expected, atol=1e-12 * np.abs(expected).max())
-    np.testing.assert_allclose(linear.rotation_vectors, rotation + turn, atol=1e-12 * np.abs(rotation).max())
+    tolerance = solve_tolerance(linear_stiffness(beam, free_only=True))
+    np.testing.assert_allclose(linear.displacements, expected, rtol=0, atol=tolerance * np.abs(expected).max())
+    np.testing.assert_allclose(
+        linear.rotation_vectors, rotation + turn, rtol=0, atol=tolerance * np.abs(rotation + turn).max()
+    )
     root_motion = np.concatenate([translation, turn])
-    np.testing.assert_allclose(linear.root_motion, root_motion, atol=1e-10 * np.abs(root_motion).max())
+    np.testing.assert_allclose(linear.root_motion, root_motion, rtol=0, atol=tolerance * np.abs(root_motion).max())
     nonlinear = solve_nonlinear(beam, nodal * 1e-3)
     np.testing.assert_allclose(nonlinear.displacements, 1e-3 * expected, atol=1e-4 * 1e-3 * np.abs(expected).max())
     free = straight_beam(length, 20, section)
     assert not np.any(free.root_compliance)
-    np.testing.assert_allclose(solve_linear(free, nodal).displacements, displacement, atol=1e-12)
+    np.testing.assert_allclose(
+        solve_linear(free, nodal).displacements, displacement, rtol=0, atol=tolerance * np.abs(displacement).max()
+    )
 
 
 @pytest.fixture(scope="module")
@@ -177,7 +185,8 @@ def test_default_foil_clamp_stiffens_by_about_five_percent(case) -> None:
 
 def test_end_compliance_about_another_point_moves_forces_and_motions_rigidly() -> None:
     """`EndCompliance.about(P)`: resultants about P are moved to the origin (M_O = M_P + (P - O) x F),
-    the root motion found there is moved back (u_P = u_O + theta x (P - O)); section order [y, x, z]."""
+    the root motion found there is moved back (u_P = u_O + theta x (P - O)); section order [y, x, z].
+    Round-off: three 6x6 products and two cross products, 64 eps of the largest term."""
     generator = np.random.default_rng(3)
     restraint = EndCompliance(matrix=generator.standard_normal((6, 6)), rigidity_error=0.0)
     point = np.array([0.07, -0.02])  # (x, z)
@@ -189,7 +198,10 @@ def test_end_compliance_about_another_point_moves_forces_and_motions_rigidly() -
     translation, turn = motion[:3][to_section], motion[3:][to_section]  # back to global order
     expected = np.concatenate([(translation + np.cross(turn, offset))[to_section], turn[to_section]])
     np.testing.assert_allclose(
-        restraint.about(point) @ np.concatenate([force[to_section], moment[to_section]]), expected, rtol=1e-12
+        restraint.about(point) @ np.concatenate([force[to_section], moment[to_section]]),
+        expected,
+        rtol=0,
+        atol=64 * EPS * (np.abs(restraint.matrix) @ np.abs(resultants_origin)).max(),
     )
 
 

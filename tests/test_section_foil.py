@@ -10,6 +10,12 @@ and couples extension with twist instead (K14), cf. docs/conventions.md, "Ply an
 Frame and sign (docs/conventions.md, `beam1d.section.properties`): kappa1 > 0 is a nose-up twist rate and
 M2 > 0 bends the tip up, so upward bending twists the foil nose-up when S45 > 0; the seed paper reports
 nose-up twist for its -30 deg lay-up (wash-in), which is the sign chosen in `hydrofoil.laminates`.
+
+Round-off: the 6x6 transforms (to the shear centre and back, the K45 correction) take a few tens of
+products per term, 64 eps of the largest; a comparison of two analyses of the same mesh, or of mirrored
+ones, is to `round_off.warping_solve_tolerance`, 100 cond eps of the foil's warping system (8e-6: the
+0.1 mm skin sublayers and the foam core 1700 times softer than the skin make it ill-conditioned;
+measured 0).
 """
 
 from __future__ import annotations
@@ -29,6 +35,7 @@ from beam1d.section import (
 from beam1d.section.thin_walled import CLASSICAL_INDICES
 from hydrofoil import AngleReference, Laminate, Ply, Skin, SkinRegion, load_case, section_summary
 from hydrofoil.errors import InputError
+from round_off import EPS, solve_tolerance, warping_solve_tolerance
 
 
 @pytest.fixture(scope="module")
@@ -39,6 +46,12 @@ def case():
 @pytest.fixture(scope="module")
 def default_properties(case) -> SectionProperties:
     return analyze(section_from_case(case), case.section_mesh)
+
+
+@pytest.fixture(scope="module")
+def warping_round_off(case) -> float:
+    """100 cond eps of the default foil's warping system (module doc)."""
+    return warping_solve_tolerance(mesh_section(section_from_case(case), case.section_mesh))
 
 
 def _coupling(stiffness: np.ndarray, i: int, j: int) -> float:
@@ -71,7 +84,9 @@ def test_planform_to_contour_turns_bend_twist_into_extension_twist(case, default
     """The default foil in planform angles couples torsion with vertical bending (K45), not extension;
     the same lay-up with the angle reference switched to the contour frame couples extension with
     torsion (K14) and loses K45. Coupling coefficients K_ij / sqrt(K_ii K_jj) about the shear centre:
-    planform c45 = -0.52, c14 ~ 4e-8; contour c14 = 0.51, c45 ~ 2e-6."""
+    planform c45 = -0.52, c14 ~ 4e-8; contour c14 = 0.51, c45 ~ 2e-6. The small ones are not exactly zero
+    (the mesh is not exactly symmetric about the chord, and the solve's round-off bound is 8e-6): 1e-4
+    lies far above them and far below a real coupling."""
     planform = default_properties.stiffness_about(default_properties.shear_center)
     contour_properties = analyze(section_from_case(case, angle_reference=AngleReference.CONTOUR), case.section_mesh)
     contour = contour_properties.stiffness_about(contour_properties.shear_center)
@@ -81,12 +96,12 @@ def test_planform_to_contour_turns_bend_twist_into_extension_twist(case, default
     assert abs(_coupling(contour, 3, 4)) < 1e-4
 
 
-def test_default_lay_up_bends_up_and_twists_nose_up(case, default_properties) -> None:
+def test_default_lay_up_bends_up_and_twists_nose_up(case, default_properties, warping_round_off) -> None:
     """S45 > 0: an upward bending moment M2 > 0 gives a nose-up twist rate kappa1 > 0 (docs/conventions.md).
 
     Also checked through a cantilever: a tip force F up through the shear centre gives a positive
     twist-to-deflection ratio phi / w = 1.5 (S45 / S55) / L, and mirroring the UD ply to +30 deg
-    reverses the twist.
+    reverses the twist (exactly, up to the round-off of the mirrored solve).
     """
     compliance = default_properties.compliance
     assert compliance[3, 4] > 0
@@ -99,7 +114,7 @@ def test_default_lay_up_bends_up_and_twists_nose_up(case, default_properties) ->
     section = section_from_case(case)
     mirrored_section = type(section)(section.contour, Skin((SkinRegion(mirrored),)), section.core, "mirrored")
     flipped = analyze(mirrored_section, case.section_mesh)
-    assert flipped.compliance[3, 4] == pytest.approx(-compliance[3, 4], rel=1e-6)
+    assert flipped.compliance[3, 4] == pytest.approx(-compliance[3, 4], rel=warping_round_off)
 
 
 def test_default_case_mesh_convergence(case) -> None:
@@ -130,11 +145,14 @@ def test_default_case_mesh_convergence(case) -> None:
 
 def test_default_case_mass_and_area_against_the_thin_wall_bookkeeping(case, default_properties) -> None:
     """Mass per length within 0.5 % of `hydrofoil.section_summary` (thin-wall skin area = perimeter x t,
-    which counts the solid trailing-edge wedge twice: -0.28 % here), area within 0.01 % of the profile."""
+    which counts the solid trailing-edge wedge twice: -0.28 % here), area within 0.01 % of the profile.
+    The mass centre lies on the chord line by symmetry, to the round-off of a sum over the n elements
+    (n eps of the chord)."""
     summary = section_summary(case)
     assert default_properties.mass_per_length == pytest.approx(summary.mass_per_length, rel=5e-3)
     assert default_properties.area == pytest.approx(summary.area, rel=1e-4)
-    assert default_properties.mass_center[1] == pytest.approx(0.0, abs=1e-9)
+    sums = default_properties.info["n_elements"] * EPS
+    assert default_properties.mass_center[1] == pytest.approx(0.0, abs=sums * case.foil.chord)
     assert 0.0 < default_properties.mass_center[0] < case.foil.chord
 
 
@@ -142,7 +160,7 @@ def test_trailing_edge_wedge_rule_is_recorded(case) -> None:
     """The sharp trailing edge gets the wedge rule: the stacks meet a few mm before the TE (2.37 mm)."""
     mesh = mesh_section(section_from_case(case), case.section_mesh)
     (corner,) = mesh.info["sharp_corners"]
-    assert corner["apex_m"] == pytest.approx([case.foil.chord, 0.0], abs=1e-12)
+    assert corner["apex_m"] == pytest.approx([case.foil.chord, 0.0], abs=16 * EPS * case.foil.chord)  # a few roundings
     thickness = case.skin.thickness
     half_angle = np.deg2rad(corner["interior_angle_deg"] / 2)
     # straight-wedge estimate: the offsets meet t / sin(half angle) before the apex
@@ -151,7 +169,9 @@ def test_trailing_edge_wedge_rule_is_recorded(case) -> None:
 
 
 def test_bend_twist_correction_scales_k45_about_the_shear_center_only(default_properties) -> None:
-    """K45 (and K54) about the shear centre times k45_scale; all other terms there unchanged."""
+    """K45 (and K54) about the shear centre times k45_scale; all other terms there unchanged (to the
+    round-off of the transforms, 64 eps of the largest term: measured 0.5 eps). With k45_scale = 1 the
+    compliance is the inverse of the unchanged stiffness: 100 cond eps of the Jacobi-scaled 6x6."""
     center = default_properties.shear_center
     original = default_properties.stiffness_about(center)
     corrected = bend_twist_corrected(default_properties, 0.74)
@@ -161,20 +181,28 @@ def test_bend_twist_correction_scales_k45_about_the_shear_center_only(default_pr
     expected = original.copy()
     expected[3, 4] *= 0.74
     expected[4, 3] *= 0.74
-    np.testing.assert_allclose(new, expected, rtol=1e-8, atol=1e-8 * np.abs(original).max())
+    transforms = 64 * EPS * np.abs(original).max()
+    np.testing.assert_allclose(new, expected, rtol=0, atol=transforms)
     # the corrected properties keep the physical shear centre, so the beam reads the scaled matrix there
     np.testing.assert_allclose(corrected.shear_center, center, rtol=0, atol=0)
-    np.testing.assert_allclose(corrected.stiffness_about(corrected.shear_center), expected, rtol=1e-8, atol=1e-6)
+    np.testing.assert_allclose(corrected.stiffness_about(corrected.shear_center), expected, rtol=0, atol=transforms)
     unchanged = bend_twist_corrected(default_properties, 1.0)
-    np.testing.assert_allclose(unchanged.compliance, default_properties.compliance, rtol=1e-10, atol=0)
+    inverse = solve_tolerance(original)
+    np.testing.assert_allclose(unchanged.compliance, default_properties.compliance, rtol=inverse, atol=0)
     with pytest.raises(InputError, match="k45_scale"):
         bend_twist_corrected(default_properties, -0.1)
 
 
-def test_case_section_properties_is_the_corrected_analysis_the_beam_uses(case, default_properties) -> None:
+def test_case_section_properties_is_the_corrected_analysis_the_beam_uses(
+    case, default_properties, warping_round_off
+) -> None:
+    """A second analysis of the same mesh: equal to the round-off of the solve (module doc)."""
     corrected_case = case.replaced(beam=case.beam.__class__(k45_scale=0.74))
     properties = case_section_properties(corrected_case)
     assert properties.info["k45_scale"] == 0.74
     expected = bend_twist_corrected(default_properties, 0.74)
-    np.testing.assert_allclose(properties.compliance, expected.compliance, rtol=1e-9, atol=1e-18)
-    np.testing.assert_allclose(properties.shear_center, default_properties.shear_center, atol=1e-12)
+    scale = np.sqrt(np.outer(np.diag(expected.compliance), np.diag(expected.compliance)))
+    assert np.all(np.abs(properties.compliance - expected.compliance) <= warping_round_off * scale)
+    np.testing.assert_allclose(
+        properties.shear_center, default_properties.shear_center, rtol=0, atol=warping_round_off * case.foil.chord
+    )

@@ -31,6 +31,7 @@ from hydrofoil import (
     isotropic_material,
     load_case,
 )
+from round_off import EPS
 
 STEEL = isotropic_material("steel", 2.0e11, 0.3, 7800.0)
 GRAPHITE = OrthotropicMaterial("graphite", 141.9e9, 9.79e9, 9.79e9, 0.42, 0.42, 0.5, 6.13e9, 6.13e9, 4.8e9, 1600.0)
@@ -49,7 +50,9 @@ def _edges(mesh) -> dict[tuple[int, int], int]:
 
 def test_box_with_mitred_corners_has_the_exact_offset_skin_area() -> None:
     """A 60 x 30 mm box with a 2 mm, two-ply skin and a core: the mitred skin is exactly the band between
-    the rectangle and its 2 mm inward offset; every ply is at least one element thick (here 2)."""
+    the rectangle and its 2 mm inward offset; every ply is at least one element thick (here 2). Exact up
+    to round-off: the areas are sums over the n elements (n eps), the corner node an offset of the
+    corner (a few roundings, 16 eps of the coordinates)."""
     laminate = Laminate((Ply(STEEL, 0.5e-3, 0.0), Ply(STEEL, 1.5e-3, 0.0)), "two plies")
     section = Section(rectangle_contour(0.06, 0.03), uniform_skin(laminate, AngleReference.CONTOUR), FOAM)
     mesh = mesh_section(
@@ -61,15 +64,16 @@ def test_box_with_mitred_corners_has_the_exact_offset_skin_area() -> None:
     label_area = np.zeros(len(mesh.label_names))
     for group, area in zip(mesh.groups, areas, strict=True):
         np.add.at(label_area, group.labels, area)
+    sums = mesh.n_elements * EPS
     skin = 0.06 * 0.03 - (0.06 - 4e-3) * (0.03 - 4e-3)
-    assert label_area[1:].sum() == pytest.approx(skin, rel=1e-12)
-    assert label_area[0] == pytest.approx((0.06 - 4e-3) * (0.03 - 4e-3), rel=1e-12)
+    assert label_area[1:].sum() == pytest.approx(skin, rel=sums)
+    assert label_area[0] == pytest.approx((0.06 - 4e-3) * (0.03 - 4e-3), rel=sums)
     # ply 0 is the outer 0.5 mm band
     outer_band = 0.06 * 0.03 - (0.06 - 1e-3) * (0.03 - 1e-3)
-    assert label_area[1] == pytest.approx(outer_band, rel=1e-12)
+    assert label_area[1] == pytest.approx(outer_band, rel=sums)
     # the inner corner node lies on the bisector at the full depth
     inner_corner = np.array([0.03 - 2e-3, 0.015 - 2e-3])
-    assert np.min(np.linalg.norm(mesh.nodes - inner_corner, axis=1)) < 1e-12
+    assert np.min(np.linalg.norm(mesh.nodes - inner_corner, axis=1)) < 16 * EPS * 0.03
 
 
 def test_core_conforms_to_the_skin_and_the_mesh_has_no_orphan_or_duplicate_nodes() -> None:
@@ -108,7 +112,11 @@ def _rotated(points: np.ndarray, angle: float) -> np.ndarray:
 def test_rigid_motion_of_the_section_transforms_its_properties() -> None:
     """A skin-and-core box in the contour convention (anisotropic, couplings everywhere), translated and
     rotated by 30 deg about +y: the shear, tension and mass centres move with it and the stiffness about
-    the shear centre rotates as a tensor (forces and moments in the (x, z) plane rotate, F1, M1 stay)."""
+    the shear centre rotates as a tensor (forces and moments in the (x, z) plane rotate, F1, M1 stay).
+
+    The moved contour is meshed anew, with other core nodes, so the two analyses differ by their
+    discretisation error, not by round-off: centres within 2e-5 m (2.5e-4 of the 80 mm width; measured
+    1.5e-7 m) and couplings within 1e-4 (measured 7e-6)."""
     laminate = Laminate((Ply(GRAPHITE, 0.5e-3, 25.0), Ply(GRAPHITE, 0.5e-3, -60.0)), "coupled")
     base = rectangle_contour(0.08, 0.04, center=(0.01, 0.0))
     angle, shift = np.deg2rad(30.0), np.array([0.05, -0.02])
