@@ -16,40 +16,81 @@ linear solve, from the condition of the system, so that its size has a reason:
   or reactions from the solution and the different summation orders of solver builds, BLAS kernels
   and thread counts (the machine may run other jobs, so a multithreaded solver need not repeat its
   round-off from one run to the next).
+* Up to 1000 unknowns the condition number is the dense 2-norm one; above, it is the 1-norm one,
+  estimated from a sparse LU factorisation with Hager's method as refined by Higham and Tisseur
+  (SIAM J. Matrix Anal. Appl. 21 (2000) 1185-1201; `scipy.sparse.linalg.onenormest` with one probe
+  vector, which makes it deterministic; within a small factor of the true value).
 * The warping system of a section analysis is a saddle-point system (the rigid warping modes are
-  constrained), too large for a dense condition number: `warping_condition` estimates its 1-norm
-  condition after Jacobi scaling with Hager's method as refined by Higham (N. J. Higham, F. Tisseur,
-  SIAM J. Matrix Anal. Appl. 21 (2000) 1185-1201; `scipy.sparse.linalg.onenormest` with one probe
-  vector, which makes it deterministic), and `warping_solve_tolerance` is 100 times it times EPS.
-  Thin walls, small elements and soft cores make it large (1e3 for a 10 x 10 square, 3e8 for the
-  default foil), so it bounds what a solve may do, well above what the tests measure.
+  constrained): `warping_condition` estimates its 1-norm condition the same way after Jacobi scaling,
+  and `warping_solve_tolerance` is 100 times it times EPS. Thin walls, small elements and soft cores
+  make it large (1e3 for a 10 x 10 square, 3e8 for the default foil), so it bounds what a solve may
+  do, well above what the tests measure.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["EPS", "scaled_condition", "solve_tolerance", "warping_condition", "warping_solve_tolerance"]
+__all__ = [
+    "EPS",
+    "one_norm_condition",
+    "scaled_condition",
+    "solve_tolerance",
+    "warping_condition",
+    "warping_solve_tolerance",
+]
 
 EPS = float(np.finfo(float).eps)
 
 
+DENSE_LIMIT = 1000  # unknowns up to which the condition number is computed densely (2-norm)
+
+
 def scaled_condition(matrix, fixed=()) -> float:
-    """2-norm condition number of the free block of ``matrix`` after symmetric Jacobi scaling.
+    """Condition number of the free block of ``matrix`` after symmetric Jacobi scaling.
 
     Parameters
     ----------
     matrix
-        Square matrix (n, n), dense or scipy.sparse (made dense here: for the small systems of the
-        tests only).
+        Square matrix (n, n), dense or scipy.sparse.
     fixed
         Indices of the prescribed DOFs, removed from both sides.
+
+    Returns
+    -------
+    float
+        The 2-norm condition number up to `DENSE_LIMIT` free unknowns, else the estimated 1-norm one
+        (`one_norm_condition`).
     """
-    dense = matrix.toarray() if hasattr(matrix, "toarray") else np.asarray(matrix, dtype=float)
-    free = np.setdiff1d(np.arange(dense.shape[0]), np.asarray(fixed, dtype=int))
+    import scipy.sparse as sparse
+
+    n = matrix.shape[0]
+    free = np.setdiff1d(np.arange(n), np.asarray(fixed, dtype=int))
+    if len(free) > DENSE_LIMIT and sparse.issparse(matrix):
+        block = sparse.csc_matrix(matrix)[free][:, free]
+        scale = sparse.diags(1.0 / np.sqrt(np.abs(block.diagonal())))
+        return one_norm_condition(scale @ block @ scale)
+    dense = matrix.toarray() if sparse.issparse(matrix) else np.asarray(matrix, dtype=float)
     block = dense[np.ix_(free, free)]
     scale = 1.0 / np.sqrt(np.abs(np.diag(block)))
     return float(np.linalg.cond(block * np.outer(scale, scale)))
+
+
+def one_norm_condition(matrix, **splu_options) -> float:
+    """Estimated 1-norm condition number ||A||_1 ||A^-1||_1 of a sparse matrix (module doc).
+
+    ``splu_options`` are passed to `scipy.sparse.linalg.splu` (the factorisation that applies A^-1).
+    """
+    import scipy.sparse as sparse
+    import scipy.sparse.linalg as sparse_linalg
+
+    matrix = sparse.csc_matrix(matrix)
+    factor = sparse_linalg.splu(matrix, **splu_options)
+    n = matrix.shape[0]
+    inverse = sparse_linalg.LinearOperator(
+        (n, n), matvec=factor.solve, rmatvec=lambda rhs: factor.solve(rhs, trans="T"), dtype=float
+    )
+    return float(sparse_linalg.onenormest(matrix, t=1) * sparse_linalg.onenormest(inverse, t=1))
 
 
 def solve_tolerance(matrix, fixed=(), factor: float = 100.0) -> float:
@@ -65,7 +106,6 @@ def warping_condition(mesh) -> float:
     unit norm (module doc).
     """
     import scipy.sparse as sparse
-    import scipy.sparse.linalg as sparse_linalg
 
     from beam1d.section.solver import assemble_warping_system
 
@@ -75,14 +115,10 @@ def warping_condition(mesh) -> float:
     modes = sparse.csc_matrix(modes / np.linalg.norm(modes, axis=0))
     stiffness = sparse.diags(scale) @ system.e @ sparse.diags(scale)
     saddle = sparse.bmat([[stiffness, modes], [modes.T, None]], format="csc")
-    factor = sparse_linalg.splu(
+    # the section solver's own factorisation: symmetric mode keeps the zero block's pivots last
+    return one_norm_condition(
         saddle, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
     )
-    n = saddle.shape[0]
-    inverse = sparse_linalg.LinearOperator(
-        (n, n), matvec=factor.solve, rmatvec=lambda rhs: factor.solve(rhs, trans="T"), dtype=float
-    )
-    return float(sparse_linalg.onenormest(saddle, t=1) * sparse_linalg.onenormest(inverse, t=1))
 
 
 def warping_solve_tolerance(mesh, factor: float = 100.0) -> float:

@@ -38,7 +38,10 @@ def normalised(w: float) -> float:
 
 
 def test_navier_series_isotropic_square_plate() -> None:
-    """Isotropic square plate under uniform load: w_c = 0.00406235 q a^4 / D (Timoshenko: 0.00406)."""
+    """Isotropic square plate under uniform load: w_c = 0.00406235 q a^4 / D (Timoshenko: 0.00406).
+
+    1e-5: the reference's six digits round at 1.2e-6 and the series' 200 default terms are converged to
+    1e-9 (100 terms give 1e-11 less); measured 6.5e-7."""
     steel = isotropic_material("steel", 200e9, 0.3, 7800.0)
     stiffness = laminate_stiffness(Laminate((Ply(steel, 0.01, 0.0),)))
     d = stiffness.d[0, 0]
@@ -47,7 +50,9 @@ def test_navier_series_isotropic_square_plate() -> None:
 
 
 def test_navier_series_reddy_sinusoidal_values() -> None:
-    """The (1, 1) term alone is the sinusoidal-load solution: Reddy's 1.0636 [0/90] and 0.6547 [45/-45]."""
+    """The (1, 1) term alone is the sinusoidal-load solution: Reddy's 1.0636 [0/90] and 0.6547 [45/-45].
+
+    1e-4: the references carry four decimals (rounding 5e-5)."""
     to_sinusoidal = np.pi**2 / 16.0  # q_11 = 16 q0 / pi^2 for a uniform load
     cross = navier_cross_ply_ss1(laminate_stiffness(laminate((0.0, 90.0))), SIDE, SIDE, 1.0, terms=1)
     angle = navier_angle_ply_ss2(laminate_stiffness(laminate((45.0, -45.0))), SIDE, SIDE, 1.0, terms=1)

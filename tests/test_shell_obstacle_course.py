@@ -28,6 +28,7 @@ from fem3d.shells.problems import (
     twisted_beam,
     twisted_beam_loads,
 )
+from round_off import solve_tolerance
 
 
 @pytest.mark.parametrize("shape", list(CellShape), ids=lambda s: s.value)
@@ -45,14 +46,16 @@ def test_scordelis_lo_roof_16x16_within_2_percent(shape: CellShape) -> None:
 def test_pinched_hemisphere_18deg_hole_within_3_percent(shape: CellShape, n: int) -> None:
     """Pinched hemisphere with an 18 deg hole, quarter model: radial displacement 0.094 within 3 %.
 
-    Both loaded points move by the same amount (the problem is symmetric about x = y); the triangles
+    Both loaded points move by the same amount (the problem and the mesh are symmetric about x = y, so
+    the difference is round-off of the solve: 100 cond(K) eps, 1e-5 and 7e-7; measured 2e-11); the triangles
     need 32 x 32 cells (16 x 16 gives 0.93: flat facets with the optimal OPT membrane are stiff on this
     inextensional bending problem until the mesh resolves it).
     """
     problem = pinched_hemisphere(n, shape)
     outputs = solve_problem(problem).outputs
     assert abs(outputs["ux_A"] / problem.references["ux_A"] - 1.0) < 0.03
-    assert abs(outputs["uy_B"] / outputs["ux_A"] + 1.0) < 1e-6
+    matrix = assemble_shell_stiffness(problem.mesh, problem.stiffness, problem.frames)
+    assert abs(outputs["uy_B"] / outputs["ux_A"] + 1.0) < solve_tolerance(matrix, problem.fixed_dofs)
 
 
 def test_twisted_beam_references_match_beam_theory() -> None:

@@ -15,8 +15,8 @@ K u = f has a relative error up to about cond(K) eps (Higham, "Accuracy and Stab
 Algorithms", 2nd ed., 2002, §7.1), with the condition number of the free block after Jacobi scaling
 (which removes the units mixed in one system: rotations and translations, membrane and bending);
 the tolerance is 100 cond(K) eps, the factor for the strain recovery and for the differences of
-summation order between solver builds and thread counts. It ranges from 5e-13 (flat patch) to 3e-8
-(rotated patch), far below the errors of a failed patch test (1e-3 and more). Errors are measured
+summation order between solver builds and thread counts (`round_off.solve_tolerance`). It ranges from
+5e-13 (flat patch) to 3e-8 (rotated patch), far below the errors of a failed patch test (1e-3 and more). Errors are measured
 on the strains at the laminate faces (eps0 + z kappa at z = +-t/2) relative to their largest value,
 and on the nodal translations relative to the largest one, so that quantities of different units are
 not mixed.
@@ -39,6 +39,7 @@ from fem3d.shells import (
 from hydrofoil.case import load_case
 from hydrofoil.laminates import Laminate, Ply, laminate_stiffness
 from hydrofoil.materials import isotropic_material
+from round_off import EPS, solve_tolerance
 
 PATCH_NODES = np.array(
     [[0.0, 0.0], [0.24, 0.0], [0.24, 0.12], [0.0, 0.12], [0.04, 0.02], [0.18, 0.03], [0.16, 0.08], [0.08, 0.08]]
@@ -46,15 +47,6 @@ PATCH_NODES = np.array(
 PATCH_QUADS = np.array([[0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7], [4, 5, 6, 7]])
 PATCH_TRIANGLES = np.concatenate([PATCH_QUADS[:, [0, 1, 2]], PATCH_QUADS[:, [0, 2, 3]]])
 BOUNDARY = np.arange(4)
-
-
-def round_off_tolerance(matrix, fixed: np.ndarray) -> float:
-    """100 cond(K_ff) eps: the round-off a backward-stable solve of the free block may show (module doc)."""
-    dense = np.asarray(matrix.todense())
-    free = np.setdiff1d(np.arange(dense.shape[0]), fixed)
-    block = dense[np.ix_(free, free)]
-    scale = 1.0 / np.sqrt(np.diag(block))
-    return 100.0 * np.finfo(float).eps * float(np.linalg.cond(block * np.outer(scale, scale)))
 
 
 def foil_laminate() -> Laminate:
@@ -111,7 +103,7 @@ def test_macneal_harder_patch_displacement(cells: np.ndarray, kind: str, seed: i
     expected = face_strains(membrane, curvature, laminate.thickness)
     found = face_strains(strains.membrane, strains.curvature, laminate.thickness)
     error_strain = np.abs(found - expected[:, None, :]).max() / np.abs(expected).max()
-    tolerance = round_off_tolerance(matrix, fixed)
+    tolerance = solve_tolerance(matrix, fixed)
     assert error_u < tolerance
     assert error_strain < tolerance
 
@@ -146,7 +138,7 @@ def test_pure_moment_patch_foil_laminate(cells: np.ndarray) -> None:
     assert np.abs(reference.b).max() > 1.0  # B != 0 (N)
     found = face_strains(strains.membrane, strains.curvature, laminate.thickness)
     wanted = face_strains(expected[:3], expected[3:], laminate.thickness)
-    assert np.abs(found - wanted[:, None, :]).max() / np.abs(wanted).max() < round_off_tolerance(matrix, fixed)
+    assert np.abs(found - wanted[:, None, :]).max() / np.abs(wanted).max() < solve_tolerance(matrix, fixed)
 
 
 @pytest.mark.parametrize("cells", [PATCH_TRIANGLES, PATCH_QUADS], ids=["Shell3", "Shell4"])
@@ -177,7 +169,7 @@ def test_membrane_force_patch_foil_laminate(cells: np.ndarray) -> None:
     expected = np.linalg.solve(laminate_stiffness(laminate).abd(), np.concatenate([resultants, np.zeros(3)]))
     found = face_strains(strains.membrane, strains.curvature, laminate.thickness)
     wanted = face_strains(expected[:3], expected[3:], laminate.thickness)
-    assert np.abs(found - wanted[:, None, :]).max() / np.abs(wanted).max() < round_off_tolerance(matrix, fixed)
+    assert np.abs(found - wanted[:, None, :]).max() / np.abs(wanted).max() < solve_tolerance(matrix, fixed)
 
 
 def rigid_body_modes(nodes: np.ndarray) -> np.ndarray:
@@ -210,8 +202,12 @@ def test_rigid_body_modes_six_zero_eigenvalues(cells: list, nodes: list) -> None
     whose cells are coplanar): the true drilling rotations of OPT and of the Allman-type quadrilateral
     make them regular.
 
-    Isotropic steel plate, t = 10 mm, rotated arbitrarily in space. Zero means below 1e-10 of the
-    largest eigenvalue (round-off); the seventh must be far above (no spurious drilling mode).
+    Isotropic steel plate, t = 10 mm, rotated arbitrarily in space. Round-off: an entry of the matrix
+    is a sum of a few tens of products, so symmetry and K r = 0 hold to 64 eps of the terms (measured
+    0 and 1.5 eps); a computed eigenvalue errs by a small multiple of n eps max|lambda| (Weyl's theorem
+    with the backward error of the symmetric eigensolver; Golub & Van Loan, "Matrix Computations", 4th
+    ed., 2013, §8.1), so zero means below 100 n eps max|lambda| (measured 0.03 n eps), and the seventh
+    must lie 1000 times above it (measured 3e-8 of the largest: no spurious drilling mode).
     """
     axes = rotation(7)
     points = np.asarray(nodes, dtype=float) @ axes.T
@@ -220,10 +216,10 @@ def test_rigid_body_modes_six_zero_eigenvalues(cells: list, nodes: list) -> None
     steel = isotropic_material("steel", 200e9, 0.3, 7800.0)
     stiffness = laminate_stiffness(Laminate((Ply(steel, 0.01, 0.0),)))
     matrix = assemble_shell_stiffness(mesh, stiffness, frames).toarray()
-    assert np.abs(matrix - matrix.T).max() <= 1e-12 * np.abs(matrix).max()
+    assert np.abs(matrix - matrix.T).max() <= 64 * EPS * np.abs(matrix).max()
     eigenvalues = np.linalg.eigvalsh(matrix)
-    largest = eigenvalues.max()
-    assert np.sum(np.abs(eigenvalues) < 1e-10 * largest) == 6
-    assert eigenvalues[6] > 1e-9 * largest
+    zero = 100 * len(eigenvalues) * EPS * np.abs(eigenvalues).max()
+    assert np.sum(np.abs(eigenvalues) < zero) == 6
+    assert eigenvalues[6] > 1e3 * zero
     modes = rigid_body_modes(points)
-    assert np.abs(matrix @ modes.T).max() <= 1e-10 * largest * np.abs(modes).max()
+    assert np.abs(matrix @ modes.T).max() <= 64 * EPS * (np.abs(matrix) @ np.abs(modes.T)).max()
