@@ -17,9 +17,10 @@ linear solve, from the condition of the system, so that its size has a reason:
   and thread counts (the machine may run other jobs, so a multithreaded solver need not repeat its
   round-off from one run to the next).
 * Up to 1000 unknowns the condition number is the dense 2-norm one; above, it is the 1-norm one,
-  estimated from a sparse LU factorisation with Hager's method as refined by Higham and Tisseur
+  estimated from a sparse factorisation with Hager's method as refined by Higham and Tisseur
   (SIAM J. Matrix Anal. Appl. 21 (2000) 1185-1201; `scipy.sparse.linalg.onenormest` with one probe
-  vector, which makes it deterministic; within a small factor of the true value).
+  vector, which makes it deterministic; within a small factor of the true value). A model that
+  holds its own factorisation (the 3D foil) gives it to `factored_condition`, which needs no other.
 * The warping system of a section analysis is a saddle-point system (the rigid warping modes are
   constrained): `warping_condition` estimates its 1-norm condition the same way after Jacobi scaling,
   and `warping_solve_tolerance` is 100 times it times EPS. Thin walls, small elements and soft cores
@@ -33,6 +34,7 @@ import numpy as np
 
 __all__ = [
     "EPS",
+    "factored_condition",
     "one_norm_condition",
     "scaled_condition",
     "solve_tolerance",
@@ -67,13 +69,41 @@ def scaled_condition(matrix, fixed=()) -> float:
     n = matrix.shape[0]
     free = np.setdiff1d(np.arange(n), np.asarray(fixed, dtype=int))
     if len(free) > DENSE_LIMIT and sparse.issparse(matrix):
+        import scipy.sparse.linalg as sparse_linalg
+
         block = sparse.csc_matrix(matrix)[free][:, free]
-        scale = sparse.diags(1.0 / np.sqrt(np.abs(block.diagonal())))
-        return one_norm_condition(scale @ block @ scale)
+        return factored_condition(block, sparse_linalg.splu(block).solve)
     dense = matrix.toarray() if sparse.issparse(matrix) else np.asarray(matrix, dtype=float)
     block = dense[np.ix_(free, free)]
     scale = 1.0 / np.sqrt(np.abs(np.diag(block)))
     return float(np.linalg.cond(block * np.outer(scale, scale)))
+
+
+def factored_condition(matrix, solve) -> float:
+    """Estimated 1-norm condition number of D K D, D = diag(K)^-1/2, from a solver of K (module doc).
+
+    Parameters
+    ----------
+    matrix
+        Sparse square matrix K (n, n) with a positive diagonal.
+    solve
+        A function returning K^-1 b for a vector b (n,), e.g. a model's factorisation; (D K D)^-1 is
+        applied as D^-1 K^-1 D^-1, so no other factorisation is made. K must be symmetric (the
+        transposed products use the same solve).
+    """
+    import scipy.sparse as sparse
+    import scipy.sparse.linalg as sparse_linalg
+
+    root = np.sqrt(np.abs(sparse.csr_matrix(matrix).diagonal()))
+    scale = sparse.diags(1.0 / root)
+    scaled = scale @ matrix @ scale
+    n = matrix.shape[0]
+
+    def inverse_product(vector):
+        return root * np.asarray(solve(root * np.ravel(vector)), dtype=float).ravel()
+
+    inverse = sparse_linalg.LinearOperator((n, n), matvec=inverse_product, rmatvec=inverse_product, dtype=float)
+    return float(sparse_linalg.onenormest(scaled, t=1) * sparse_linalg.onenormest(inverse, t=1))
 
 
 def one_norm_condition(matrix, **splu_options) -> float:

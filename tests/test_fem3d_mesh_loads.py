@@ -11,6 +11,10 @@ References
   so u^T K u = V eps^T C eps for any anisotropic C (round-off tolerance).
 - scikit-fem's ``linear_elasticity`` form (skfem.models.elasticity) for an isotropic solid.
 - The rigid (distributing) load rule: the nodal forces have the requested resultant and moment.
+
+Round-off: the identities are exact, so the tolerances are those of sums of n terms, n eps times the
+sum of the magnitudes of the terms (Higham 2002, §4.2; `round_off`), of energies u'Ku, which cancel
+to 64 eps of |u|'|K||u|, and of coordinates that the mesher sets exactly (4 eps).
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ from fem3d import (
 )
 from fem3d.model import reference_condition
 from hydrofoil import Fem3dMeshSizes, MeshLevel, OrthotropicMaterial, SolidElement, load_case
+from round_off import EPS
 
 
 @pytest.fixture(scope="module")
@@ -54,20 +59,21 @@ def test_mesh_groups_and_volume(case, mesh):
     """Root at y = 0, tip at the span, the station layer exactly at 1.19 m, volume of the NACA foil."""
     nodes = mesh.nodes
     assert np.all(tetrahedron_volumes(nodes, mesh.tetrahedra) > 0)
-    assert np.allclose(nodes[mesh.root_nodes, 1], 0.0)
-    assert np.allclose(nodes[mesh.tip_nodes, 1], case.foil.span)
+    exact = 4 * EPS * case.foil.span  # coordinates the mesher places on the planes
+    assert np.allclose(nodes[mesh.root_nodes, 1], 0.0, rtol=0, atol=exact)
+    assert np.allclose(nodes[mesh.tip_nodes, 1], case.foil.span, rtol=0, atol=exact)
     assert mesh.station_y == case.station_y
-    assert np.allclose(nodes[np.unique(mesh.station_faces), 1], case.station_y, atol=1e-12)
+    assert np.allclose(nodes[np.unique(mesh.station_faces), 1], case.station_y, rtol=0, atol=exact)
     # The contour at the station is the whole section outline: its nodes span the chord.
     contour = nodes[mesh.station_contour_nodes]
-    assert contour[:, 0].min() == pytest.approx(0.0, abs=1e-9)
-    assert contour[:, 0].max() == pytest.approx(case.foil.chord, rel=1e-9)
+    assert contour[:, 0].min() == pytest.approx(0.0, abs=4 * EPS * case.foil.chord)
+    assert contour[:, 0].max() == pytest.approx(case.foil.chord, rel=4 * EPS)
     # Prismatic foil: the volume is the area of the contour polygon times the span (exact) ...
     centre = contour.mean(axis=0)
     ordered = contour[np.argsort(np.arctan2(contour[:, 2] - centre[2], contour[:, 0] - centre[0]))]
     x, z = ordered[:, 0], ordered[:, 2]
     polygon_area = 0.5 * abs(np.sum(x * np.roll(z, -1) - np.roll(x, -1) * z))
-    assert mesh.volume == pytest.approx(polygon_area * case.foil.span, rel=1e-12)
+    assert mesh.volume == pytest.approx(polygon_area * case.foil.span, rel=len(mesh.tetrahedra) * EPS)  # a sum
     # ... and that polygon is inscribed in the NACA contour: 32 chords lose 0.6 % of the area at this level.
     assert mesh.volume == pytest.approx(case.foil.volume(), rel=1e-2)
     assert mesh.volume < case.foil.volume()
@@ -79,12 +85,13 @@ def test_boundary_faces_are_outward(mesh):
     p = mesh.nodes[faces]
     cross = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])  # 2 A n
     flux = np.einsum("ij,ij->", p.mean(axis=1), cross) / 2.0
-    assert flux == pytest.approx(3.0 * mesh.volume, rel=1e-12)
+    assert flux == pytest.approx(3.0 * mesh.volume, rel=len(faces) * EPS)  # a sum over the faces
 
 
 @pytest.mark.parametrize("element", list(SolidElement))
 def test_foam_uniform_strain_energy_orthotropic(small_mesh, element):
-    """u = E x gives u^T K u = V eps^T C eps exactly for an orthotropic core (any C)."""
+    """u = E x gives u^T K u = V eps^T C eps exactly for an orthotropic core (any C); the energies cancel
+    to 64 eps of |u|'|K||u| (measured 1e-3 and 1e-4 of that, 13 and 38 eps of the energy)."""
     material = OrthotropicMaterial("core", 40e6, 25e6, 15e6, 0.3, 0.25, 0.35, 12e6, 9e6, 7e6, 80.0)
     c = core_stiffness(material)
     space = foam_space(small_mesh, element)
@@ -93,15 +100,21 @@ def test_foam_uniform_strain_energy_orthotropic(small_mesh, element):
     u = (space.dof_points() @ gradient.T).ravel()
     strain = 0.5 * (gradient + gradient.T)
     voigt = np.array([strain[0, 0], strain[1, 1], strain[2, 2], 2 * strain[1, 2], 2 * strain[0, 2], 2 * strain[0, 1]])
-    assert u @ (k @ u) == pytest.approx(small_mesh.volume * voigt @ c @ voigt, rel=1e-11)
+    energy = u @ (k @ u)
+    assert energy == pytest.approx(
+        small_mesh.volume * voigt @ c @ voigt, abs=64 * EPS * (np.abs(u) @ (abs(k) @ np.abs(u)))
+    )
     # rigid motions carry no energy
     rigid = ((space.dof_points() @ np.array([[0, -1, 2], [1, 0, -3], [-2, 3, 0]]).T + [1, 2, 3]) * 1e-3).ravel()
-    assert abs(rigid @ (k @ rigid)) <= 1e-10 * abs(u @ (k @ u))
+    terms = np.abs(rigid) @ (abs(k) @ np.abs(rigid))
+    assert abs(rigid @ (k @ rigid)) <= 64 * EPS * terms
+    assert 64 * EPS * terms < 1e-6 * energy  # far below the energy of the 1e-3 strain
 
 
 @pytest.mark.parametrize("element", list(SolidElement))
 def test_foam_matches_skfem_linear_elasticity(case, small_mesh, element):
-    """The einsum assembly equals scikit-fem's isotropic linear_elasticity form."""
+    """The einsum assembly equals scikit-fem's isotropic linear_elasticity form (the same quadrature in
+    another order of the sums: 64 eps of the largest entry; measured 1.5 eps)."""
     from skfem import Basis, ElementTetP1, ElementTetP2, ElementVector, asm
     from skfem.models.elasticity import lame_parameters, linear_elasticity
 
@@ -110,50 +123,62 @@ def test_foam_matches_skfem_linear_elasticity(case, small_mesh, element):
     scalar = ElementTetP1() if element is SolidElement.TET4 else ElementTetP2()
     basis = Basis(space.skfem_mesh, ElementVector(scalar), intorder=1 if element is SolidElement.TET4 else 2)
     reference = asm(linear_elasticity(*lame_parameters(case.core.e1, case.core.nu12)), basis)
-    assert abs(k - reference).max() <= 1e-12 * abs(reference).max()
+    assert abs(k - reference).max() <= 64 * EPS * abs(reference).max()
 
 
 def test_body_force_total(mesh):
-    """The consistent body force integrates to rho g V (TET10: negative corner loads included)."""
+    """The consistent body force integrates to rho g V (TET10: negative corner loads included); a sum of
+    n nodal loads, n eps of their magnitudes (measured 1.5 eps)."""
     space = foam_space(mesh, SolidElement.TET10)
     f = foam_body_force(space, np.array([0.0, 0.0, -600.0])).reshape(-1, 3)
-    assert f.sum(axis=0) == pytest.approx([0.0, 0.0, -600.0 * mesh.volume], rel=1e-12, abs=1e-12)
+    sums = len(f) * EPS * np.abs(f).sum(axis=0)
+    np.testing.assert_allclose(f.sum(axis=0), [0.0, 0.0, -600.0 * mesh.volume], rtol=0, atol=sums.max())
 
 
 def test_hydrostatic_pressure_gives_archimedes(case, mesh):
-    """Pressure rho g depth on lateral skin + tip: F_z = rho g V, F_y = -int_root p dA, F_x = 0."""
+    """Pressure rho g depth on lateral skin + tip: F_z = rho g V, F_y = -int_root p dA, F_x = 0.
+
+    The nodal forces of the large depth pressure cancel (their magnitudes sum to 53 times F_z): the
+    sums are exact to n eps of those magnitudes (measured 1 eps)."""
     condition = reference_condition(case)
     faces = mesh.surface_faces(include_tip=True)
     pressure = hydrostatic_pressure(mesh.nodes, case.water, condition, case.foil.chord)
-    force = surface_pressure_load(mesh.nodes, faces, pressure).reshape(-1, 3).sum(axis=0)
+    nodal = surface_pressure_load(mesh.nodes, faces, pressure).reshape(-1, 3)
+    force, sums = nodal.sum(axis=0), len(nodal) * EPS * np.abs(nodal).sum(axis=0)
     rho_g = case.water.density * case.water.gravity
     p = mesh.nodes[mesh.root_faces]
     area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
     root_force = np.sum(area * pressure[mesh.root_faces].mean(axis=1))
-    assert force[2] == pytest.approx(rho_g * mesh.volume, rel=1e-12)
-    assert force[1] == pytest.approx(-root_force, rel=1e-12)
-    assert abs(force[0]) <= 1e-12 * force[2]
+    assert force[2] == pytest.approx(rho_g * mesh.volume, abs=sums[2])
+    assert force[1] == pytest.approx(-root_force, abs=sums[1] + len(area) * EPS * abs(root_force))
+    assert abs(force[0]) <= sums[0]
 
 
 def test_pressure_per_face_equals_per_point_for_uniform_pressure(mesh):
-    """A uniform pressure given per face or per point gives the same nodal forces."""
+    """A uniform pressure given per face or per point gives the same nodal forces (to a few roundings of
+    each face's share: 64 eps; measured 2 eps)."""
     faces = mesh.skin_faces
     per_face = surface_pressure_load(mesh.nodes, faces, np.full(len(faces), 1234.0))
     per_point = surface_pressure_load(mesh.nodes, faces, np.full(mesh.n_nodes, 1234.0))
-    assert np.allclose(per_face, per_point, rtol=0, atol=1e-12 * abs(per_face).max())
+    assert np.allclose(per_face, per_point, rtol=0, atol=64 * EPS * abs(per_face).max())
 
 
 def test_rigid_distributed_load_resultants(mesh):
-    """Tip load spread rigidly: exactly the requested force and moment about any point."""
+    """Tip load spread rigidly: exactly the requested force and moment about any point.
+
+    Round-off: the rule computes the tip nodes' centroid and inertia (a 3x3 inverse) and then n nodal
+    forces; the sums are exact to a few n eps of the magnitudes of the terms: 16 n eps (measured 0.6 n
+    eps)."""
     force = np.array([3.0, -2.0, 100.0])
     point = np.array([0.0625, 1.375, 0.004])
     couple = np.array([0.5, 5.0, -0.25])
     f = rigid_distributed_load(mesh.nodes, mesh.tip_faces, force, point, couple).reshape(-1, 3)
-    assert f.sum(axis=0) == pytest.approx(force, rel=1e-12)
+    loaded = len(mesh.tip_nodes)
+    assert np.all(np.abs(f.sum(axis=0) - force) <= 16 * loaded * EPS * np.abs(f).sum(axis=0))
     pivot = np.array([0.3, 0.2, -0.1])
-    moment = np.cross(mesh.nodes - pivot, f).sum(axis=0)
+    moments = np.cross(mesh.nodes - pivot, f)
     expected = np.cross(point - pivot, force) + couple
-    assert moment == pytest.approx(expected, rel=1e-12)
+    assert np.all(np.abs(moments.sum(axis=0) - expected) <= 16 * loaded * EPS * np.abs(moments).sum(axis=0))
     assert np.all(f[np.setdiff1d(np.arange(mesh.n_nodes), mesh.tip_nodes)] == 0.0)
 
 

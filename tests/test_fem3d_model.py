@@ -6,11 +6,17 @@ References
   it bends up; with the same fibres on both skins (planform rule, CAS) a +30 deg lay-up twists it the
   other way (bend-twist, not extension-twist, coupling).
 - Conditioning: a foam 1000x stiffer or softer than Airex must still solve to round-off
-  (normwise backward error), and the solution must follow the two physical limits: foam-dominated,
-  w proportional to 1 / (E_foam I + EI_skin) (Euler-Bernoulli, I of the solid NACA section and the
-  skin's thin-wall EI between int z^2/a11 ds and int A11 z^2 ds); skin-dominated, w independent of
-  the vanishing foam.
-- Rigid section fit: a rigid in-plane motion of the contour is recovered exactly.
+  (normwise backward error, a small multiple of eps for a backward-stable factorisation: 64 eps;
+  measured 0.5 eps at most), and PARDISO and SuperLU, whose round-off differs (PARDISO's also with
+  the thread count), agree to 100 cond(K) eps with cond(K) the 1-norm condition of the
+  Jacobi-scaled system, estimated from the model's own factorisation (`round_off.factored_condition`:
+  5e8 for Airex, 8e9 and 7e7 for the stiff and the soft foam; tolerances 1e-5, 2e-4 and 2e-6,
+  measured differences 2e-10, 5e-9 and 9e-11). The solution must follow the two physical limits:
+  foam-dominated, w proportional to 1 / (E_foam I + EI_skin) (Euler-Bernoulli, I of the solid NACA
+  section and the skin's thin-wall EI between int z^2/a11 ds and int A11 z^2 ds); skin-dominated, w
+  independent of the vanishing foam.
+- Rigid section fit: a rigid in-plane motion of the contour is recovered exactly (a least-squares fit
+  of three parameters to 120 points: 64 eps; measured 1.6 eps).
 """
 
 from __future__ import annotations
@@ -35,6 +41,7 @@ from hydrofoil import (
     load_case,
     parse_load,
 )
+from round_off import EPS, factored_condition
 
 TIP_FORCE = parse_load("tip-force:100@0.25")
 
@@ -63,7 +70,7 @@ def test_missing_clamp_is_an_input_error(case, mesh):
     with pytest.raises(InputError, match="no root clamp"):
         build_foil_model(case, mesh, clamped_nodes=[])
     root = mesh.root_nodes
-    line = root[np.abs(mesh.nodes[root, 2]) < 1e-12][:2]  # leading and trailing edge only
+    line = root[np.abs(mesh.nodes[root, 2]) < 1e-12][:2]  # leading and trailing edge only (on z = 0)
     with pytest.raises(InputError, match=r"no root clamp|collinear"):
         build_foil_model(case, mesh, clamped_nodes=line)
 
@@ -101,10 +108,11 @@ def test_foam_1000x_stiffer_or_softer_solves_to_round_off(case, mesh, model, fac
     for solver in (SparseSolver.PARDISO, SparseSolver.SUPERLU):
         m = build_foil_model(changed, mesh, solver=solver)
         response = m.solve(m.load_vector(TIP_FORCE))
-        assert response.backward_error < 1e-14
+        assert response.backward_error < 64 * EPS
         results.append(response.displacement)
-    # forward error <= condition number x backward error: the two factorisations agree to 1e-7
-    assert np.abs(results[0] - results[1]).max() <= 1e-7 * np.abs(results[1]).max()
+    # forward error <= condition number x backward error: the two factorisations agree to 100 cond eps
+    tolerance = 100 * EPS * factored_condition(m.reduced_stiffness, m.factorization.solve)
+    assert np.abs(results[0] - results[1]).max() <= tolerance * np.abs(results[1]).max()
     airex = _station(model, TIP_FORCE).vertical_displacement
     changed_w = m.station_motion(m.response(results[0])).vertical_displacement
     assert (changed_w < airex) if factor > 1 else (changed_w > airex)
@@ -139,11 +147,12 @@ def test_stiff_and_soft_foam_limits(case, mesh):
 
 
 def test_pardiso_and_superlu_agree(case, mesh, model):
-    """Two independent direct solvers give the same displacements (to 1e-7, condition x round-off)."""
+    """Two independent direct solvers give the same displacements (to 100 cond(K) eps, module doc)."""
     superlu = build_foil_model(case, mesh, solver=SparseSolver.SUPERLU)
     f = model.load_vector(parse_load("reference"))
     u1, u2 = model.solve(f).displacement, superlu.solve(f).displacement
-    assert np.abs(u1 - u2).max() <= 1e-7 * np.abs(u1).max()
+    tolerance = 100 * EPS * factored_condition(superlu.reduced_stiffness, superlu.factorization.solve)
+    assert np.abs(u1 - u2).max() <= tolerance * np.abs(u1).max()
 
 
 def test_section_fit_recovers_rigid_motion():
@@ -159,9 +168,9 @@ def test_section_fit_recovers_rigid_motion():
     # small-rotation fit of the linearised motion
     u = np.column_stack([phi * rel[:, 2], np.zeros(len(points)), -phi * rel[:, 0]]) + shift
     motion = fit_section_motion(points, u, reference)
-    assert motion.twist == pytest.approx(phi, rel=1e-12)
-    assert motion.displacement == pytest.approx(shift, rel=1e-12)
-    assert motion.rms_deviation < 1e-15
+    assert motion.twist == pytest.approx(phi, rel=64 * EPS)
+    assert motion.displacement == pytest.approx(shift, rel=64 * EPS)
+    assert motion.rms_deviation < 64 * EPS * np.abs(u).max()
     # nose-up: the leading edge (x = 0) rises
     assert moved_z[np.argmin(moved_x)] > 0 and motion.twist_deg > 0
 

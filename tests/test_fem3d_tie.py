@@ -7,7 +7,9 @@ References
   u = E x of the foam must be carried exactly by the tied DOFs. For the shared-node TET10 model the
   tied DOFs are the mid-edge nodes on the skin (straight-edge average + (theta_a - theta_b) x (x_b - x_a) / 8);
   for a separate skin mesh they are the skin translations (foam interpolation at the projection + the
-  rigid link theta x gap). Tolerance: round-off (1e-12 of the field).
+  rigid link theta x gap). Tolerance: round-off; a row of the tie matrix T has at most 8 terms, so
+  64 eps of the field (measured 2.2 eps); the strain energy of a rigid motion cancels to 64 eps of
+  the magnitudes of its terms, |u|' |K| |u| (measured 1e-6 of that).
 - A non-matching tie changes the default case's station displacement by less than 1 % against
   the matching tie.
 """
@@ -19,6 +21,7 @@ import pytest
 
 from fem3d import build_foil_model, foil_mesh
 from hydrofoil import Fem3dMeshSizes, MeshLevel, load_case, parse_load
+from round_off import EPS
 
 OMEGA = np.array([2e-3, -1e-3, 3e-3])
 TRANSLATION = np.array([1e-3, -2e-3, 0.5e-3])
@@ -69,12 +72,14 @@ def test_matching_tie_carries_rigid_motion_and_uniform_strain(matching):
     for gradient, rotation in ((_skew(OMEGA), OMEGA), (STRAIN, np.zeros(3))):
         full = _field(model, gradient, TRANSLATION, rotation, skin_points)
         tied = model.transformation @ full[model.reduced_dofs]
-        assert np.abs(tied - full).max() <= 1e-12 * np.abs(full).max()
+        assert np.abs(tied - full).max() <= 64 * EPS * np.abs(full).max()
     # A rigid motion is strain-free in the assembled (foam + shell) stiffness.
     rigid = _field(model, _skew(OMEGA), TRANSLATION, OMEGA, skin_points)
     deformed = _field(model, STRAIN, np.zeros(3), np.zeros(3), skin_points)
     k = model.stiffness
-    assert abs(rigid @ (k @ rigid)) <= 1e-9 * abs(deformed @ (k @ deformed))
+    terms = np.abs(rigid) @ (abs(k) @ np.abs(rigid))
+    assert abs(rigid @ (k @ rigid)) <= 64 * EPS * terms
+    assert 64 * EPS * terms < 1e-6 * abs(deformed @ (k @ deformed))  # far below the energy of a 1e-3 strain
 
 
 def test_non_matching_tie_carries_rigid_motion_and_uniform_strain(non_matching):
@@ -89,13 +94,13 @@ def test_non_matching_tie_carries_rigid_motion_and_uniform_strain(non_matching):
     # rigid motion: every skin point moves rigidly, gap included
     full = _field(model, _skew(OMEGA), TRANSLATION, OMEGA, skin)
     tied = model.transformation @ full[model.reduced_dofs]
-    assert np.abs(tied - full).max() <= 1e-12 * np.abs(full).max()
+    assert np.abs(tied - full).max() <= 64 * EPS * np.abs(full).max()
     # uniform strain (no rotation): the skin point takes the foam's value at its projection
     full = _field(model, STRAIN, TRANSLATION, np.zeros(3), skin)
     tied = model.transformation @ full[model.reduced_dofs]
     expected = TRANSLATION + projection.points @ STRAIN.T
     got = tied[model.layout.skin_translation]
-    assert np.abs(got - expected).max() <= 1e-12 * np.abs(expected).max()
+    assert np.abs(got - expected).max() <= 64 * EPS * np.abs(expected).max()
     foam_part = slice(0, model.layout.n_foam)
     assert np.abs(tied[foam_part] - full[foam_part]).max() == 0.0
 
