@@ -17,7 +17,14 @@ from typing import Any
 
 from hydrofoil import ConvergenceError, laminate_stiffness
 
-__all__ = ["cheap_fsi_case", "dying_once", "failing_above_three_degrees", "laminate_case", "slow_laminate_case"]
+__all__ = [
+    "cheap_fsi_case",
+    "dying_once",
+    "failing_above_three_degrees",
+    "grant_permits",
+    "laminate_case",
+    "permitted_laminate_case",
+]
 
 
 def cheap_fsi_case(case: Any) -> Any:
@@ -68,10 +75,37 @@ def _execution_facts() -> dict[str, Any]:
     return facts
 
 
-def slow_laminate_case(case: Any, recording: Path) -> dict[str, Any]:
-    """`laminate_case` taking SWEEP_TEST_CASE_SECONDS (default 0.5) of wall time, like a real case."""
-    time.sleep(float(os.environ.get("SWEEP_TEST_CASE_SECONDS", "0.5")))
+def grant_permits(folder: Path, count: int) -> None:
+    """Put ``count`` more permits for `permitted_laminate_case` into ``folder`` (created if needed)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    start = len(list(folder.iterdir()))
+    for number in range(start, start + count):
+        (folder / f"permit-{number:04d}").touch()
+
+
+def permitted_laminate_case(case: Any, recording: Path) -> dict[str, Any]:
+    """`laminate_case` that finishes only after it has claimed a permit of the folder SWEEP_TEST_PERMITS.
+
+    A permit is a file that the case renames to its own name (an atomic claim: two cases cannot take
+    the same one); without a free permit the case waits for the test to grant more. A test that grants
+    N permits knows that exactly N cases can finish, however fast or slow the machine runs, so what it
+    checks after interrupting the sweep does not depend on timing. Without SWEEP_TEST_PERMITS the case
+    runs at once.
+    """
+    folder = os.environ.get("SWEEP_TEST_PERMITS")
+    while folder is not None and not _claim_permit(Path(folder), case.name):
+        time.sleep(0.02)  # polls for a permit the test grants: the outcome does not depend on this period
     return laminate_case(case, recording)
+
+
+def _claim_permit(folder: Path, name: str) -> bool:
+    for permit in sorted(folder.glob("permit-*")):
+        try:
+            permit.rename(folder / f"claimed-{permit.name[len('permit-') :]}-{name}-{os.getpid()}")
+        except FileNotFoundError:  # another case claimed it first
+            continue
+        return True
+    return False
 
 
 def failing_above_three_degrees(case: Any, recording: Path) -> dict[str, Any]:

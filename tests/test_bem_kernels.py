@@ -7,6 +7,12 @@ The kernels are the integrals of 1/r and d(1/r)/dn over a planar quadrilateral (
 113-126; Hess and Smith 1967): checked here against direct Gauss-Legendre quadrature of the same
 integrals, their gradients against central differences, the multipole far field against the exact
 near field, and the compiled (numba) kernels against the numpy reference.
+
+Round-off: Newman's closed forms lose digits to cancellation near a panel's edges (arctangents and
+logarithms of nearly equal distances), so two implementations of them, compiled in another order of
+the operations, differ by up to 1.3e-12 of the largest influence (measured, about 1200 eps):
+`KERNEL_ROUND_OFF` = 1e-11 of the largest value, 8 times that. The compiled kernels are parallel
+over field points only, so their results do not depend on the thread count.
 """
 
 from __future__ import annotations
@@ -19,6 +25,14 @@ import pytest
 from bem import PanelGeometry, PanelMesh, foil_mesh, free_surface_grid, sphere_mesh, surface_gradient
 from bem import kernels as reference
 from hydrofoil import FlowCondition, load_case
+from round_off import EPS
+
+KERNEL_ROUND_OFF = 1e-11  # relative to the largest influence; numba against numpy (module doc)
+
+
+def _agree(mine: np.ndarray, theirs: np.ndarray) -> bool:
+    """Compiled and reference kernels agree to `KERNEL_ROUND_OFF` of the largest value."""
+    return bool(np.max(np.abs(mine - theirs)) <= KERNEL_ROUND_OFF * np.max(np.abs(theirs)))
 
 
 def _tilted_quad() -> PanelMesh:
@@ -60,20 +74,27 @@ POINTS = np.array([[0.8, 0.5, 1.5], [0.4, 0.3, 0.6], [2.0, -1.0, -0.5], [0.6, 0.
 
 
 def test_exact_kernels_match_direct_quadrature():
-    """S and D of a tilted quad at points above, below and beside it: quadrature to 1e-10 relative."""
+    """S and D of a tilted quad at points above, below and beside it, against 300 x 300-point quadrature.
+
+    The integrands are smooth (the nearest point lies 0.45 panel sizes away), so the quadrature has
+    converged and what is left is round-off: that of the 90000-term sum, n eps relative (the terms
+    have one sign), 2e-11 (measured 5e-15)."""
     mesh = _tilted_quad()
     geometry = PanelGeometry.from_mesh(mesh)
     source, doublet = reference.potential_influence(POINTS, geometry, far_field_factor=0.0)
+    sums = 300**2 * EPS  # the quadrature's order squared
     for i, point in enumerate(POINTS):
-        expected_source, expected_doublet = _quadrature(mesh, point)
-        assert source[i, 0] == pytest.approx(expected_source, rel=1e-10)
-        assert doublet[i, 0] == pytest.approx(expected_doublet, rel=1e-10)
+        expected_source, expected_doublet = _quadrature(mesh, point, order=300)
+        assert source[i, 0] == pytest.approx(expected_source, rel=sums)
+        assert doublet[i, 0] == pytest.approx(expected_doublet, rel=sums)
 
 
 def test_doublet_is_the_solid_angle_with_principal_value_zero_in_plane():
     """Just above/below the panel D -> +/- 2 pi; in its plane (own centroid, or beside it) D = 0.
 
-    Why it matters: atan2(+-0, <0) would give +-pi for in-plane points and wreck the solution.
+    Why it matters: atan2(+-0, <0) would give +-pi for in-plane points and wreck the solution. At a
+    height h = 1e-9 m the solid angle falls short of 2 pi by O(h / panel size) (measured 2e-9 relative;
+    tolerance 1e-6).
     """
     mesh = _tilted_quad()
     geometry = PanelGeometry.from_mesh(mesh)
@@ -86,7 +107,9 @@ def test_doublet_is_the_solid_angle_with_principal_value_zero_in_plane():
 
 
 def test_velocity_kernels_are_gradients_of_the_potential_kernels():
-    """u . grad S and u . grad D against central differences (h = 1e-6): 1e-7 relative, near and far."""
+    """u . grad S and u . grad D against central differences (h = 1e-6), near and far: the truncation
+    (h / d)^2 (d ~ 0.1 m to the nearest panels) and the cancellation eps |phi| / (h |grad phi|) are about
+    1e-10 each (measured 3e-10), so 1e-7 relative leaves a margin of 300."""
     mesh = foil_mesh(load_case(), chordwise_panels=12, spanwise_panels=3)
     geometry = PanelGeometry.from_mesh(mesh)
     rng = np.random.default_rng(3)
@@ -128,7 +151,8 @@ def test_multipole_far_field_accuracy_at_three_diameters():
 
 
 def test_numba_kernels_equal_the_numpy_reference():
-    """Compiled and reference kernels agree to round-off (potentials, products, line far field, velocities)."""
+    """Compiled and reference kernels agree to round-off (potentials, products, line far field, velocities;
+    `KERNEL_ROUND_OFF`)."""
     numba_kernels = pytest.importorskip("bem.kernels_numba")
     case = load_case()
     condition = FlowCondition(0.8, 4.0, 0.25)
@@ -148,31 +172,36 @@ def test_numba_kernels_equal_the_numpy_reference():
             reference.potential_influence(points, geometry, **options),
             strict=True,
         ):
-            assert np.allclose(mine, theirs, rtol=1e-11, atol=1e-13)
+            assert _agree(mine, theirs)
         product = numba_kernels.potential_influence(points, geometry, source_weights=weights, scale=0.5, **options)
         expected = reference.potential_influence(points, geometry, source_weights=weights, scale=0.5, **options)
-        assert np.allclose(product[0], expected[0], rtol=1e-11, atol=1e-13)
-        assert np.allclose(product[1], expected[1], rtol=1e-11, atol=1e-13)
+        assert _agree(product[0], expected[0])
+        assert _agree(product[1], expected[1])
         for mine, theirs in zip(
             numba_kernels.velocity_influence(lifted, directions, geometry, far_field_factor=factor),
             reference.velocity_influence(lifted, directions, geometry, far_field_factor=factor),
             strict=True,
         ):
-            assert np.allclose(mine, theirs, rtol=1e-10, atol=1e-12)
+            assert _agree(mine, theirs)
 
 
 def test_upstream_difference_operator_numba_equals_sparse():
-    """The compiled stencil equals the sparse matrix D of the free-surface grid."""
+    """The compiled stencil equals the sparse matrix D of the free-surface grid, to the round-off of its
+    four-term sums: 32 eps of the magnitudes of the terms (measured 1.9 eps; where the weights cancel,
+    at the first points, D has merged them and the stencil leaves 1e-11 of round-off)."""
     numba_kernels = pytest.importorskip("bem.kernels_numba")
     grid = free_surface_grid(load_case(), None)
     weights, sources = grid.upstream_stencil()
     values = np.random.default_rng(1).normal(size=(grid.mesh.n_panels, 5))
     out = np.zeros_like(values)
     numba_kernels.add_upstream_difference(values, weights, sources, 3.0, out)
-    assert np.allclose(out, 3.0 * (grid.upstream_second_derivative() @ values), rtol=1e-12, atol=1e-9)
+    nx, ny = grid.shape
+    magnitudes = np.abs(values).reshape(ny, nx, -1)[:, sources, :]  # (ny, nx, 4, m): each term's value
+    terms = 3.0 * np.einsum("ik,jikm->jim", np.abs(weights), magnitudes).reshape(ny * nx, -1)
+    assert np.all(np.abs(out - 3.0 * (grid.upstream_second_derivative() @ values)) <= 32 * EPS * terms)
     block = np.ones((grid.mesh.n_panels + 4, 9))  # the solver adds into a block of its matrix
     numba_kernels.add_upstream_difference(values, weights, sources, 3.0, block[4:, 2:7])
-    assert np.allclose(block[4:, 2:7], 1.0 + out, rtol=1e-12, atol=1e-9)
+    assert np.all(np.abs(block[4:, 2:7] - (1.0 + out)) <= 32 * EPS * (1.0 + terms))
     assert np.all(block[:4] == 1.0) and np.all(block[:, :2] == 1.0) and np.all(block[:, 7:] == 1.0)
 
 
@@ -202,8 +231,8 @@ def test_kernels_write_into_blocks_of_a_larger_matrix():
         assert np.isnan(big[:3, :5]).all()  # nothing written outside the blocks
         if module is numba_kernels:
             expected_s, expected_d = reference.potential_influence(points, geometry, scale=0.3)
-            assert np.allclose(fresh_s, expected_s, rtol=1e-11, atol=1e-13)
-            assert np.allclose(fresh_d, expected_d, rtol=1e-11, atol=1e-13)
+            assert _agree(fresh_s, expected_s)
+            assert _agree(fresh_d, expected_d)
 
 
 def test_fused_free_surface_rows_equal_the_reference_composition():
@@ -244,11 +273,10 @@ def test_fused_free_surface_rows_equal_the_reference_composition():
                 out_rows=big[2:, 3:],
                 **options,
             )
-            scale = np.max(np.abs(expected))
-            assert np.max(np.abs(big[2:, 3:] - expected)) < 1e-11 * scale
-            assert np.allclose(out_potential, potential, rtol=1e-11, atol=1e-13)
-            assert np.allclose(got_potential, known_potential, rtol=1e-11, atol=1e-13)
-            assert np.allclose(got_vertical, known_vertical, rtol=1e-10, atol=1e-12)
+            assert _agree(big[2:, 3:], expected)
+            assert _agree(out_potential, potential)
+            assert _agree(got_potential, known_potential)
+            assert _agree(got_vertical, known_vertical)
             assert not big[:2].any() and not big[:, :3].any()
 
 
@@ -256,6 +284,7 @@ def test_upstream_difference_is_second_order_and_upwind():
     """D reproduces phi_xx of a cubic exactly from the fourth point on, using only upstream points.
 
     Dawson-type four-point operator (weights (2, -5, 4, -1) / dx^2 on a uniform grid; C. W. Dawson, 1977).
+    Exact up to the cancellation of its terms of size x^3 / dx^2: 16 eps of |D| |phi| (measured 4 eps).
     """
     grid = free_surface_grid(load_case(), None)
     operator = grid.upstream_second_derivative().toarray()
@@ -263,13 +292,17 @@ def test_upstream_difference_is_second_order_and_upwind():
     x = np.tile(grid.x_centres, ny)
     cubic = 0.3 * x**3 - x**2 + 2.0 * x + 1.0
     interior = np.tile(np.arange(nx) >= 3, ny)
-    assert np.allclose((operator @ (x**2))[interior], 2.0, rtol=1e-8)
-    assert np.allclose((operator @ cubic)[interior], (1.8 * x - 2.0)[interior], rtol=1e-6, atol=1e-6)
+    square_terms, cubic_terms = np.abs(operator) @ x**2, np.abs(operator) @ np.abs(cubic)
+    assert np.all(np.abs(operator @ (x**2) - 2.0)[interior] <= 16 * EPS * square_terms[interior])
+    assert np.all(np.abs(operator @ cubic - (1.8 * x - 2.0))[interior] <= 16 * EPS * cubic_terms[interior])
     rows, cols = np.nonzero(operator)
     assert np.all(cols % nx <= rows % nx)  # never a downstream point
     dx = grid.x_edges[1] - grid.x_edges[0]
-    assert np.allclose(operator[5, 2:6] * dx**2, [-1.0, 4.0, -5.0, 2.0])
-    assert np.allclose(operator[0], 0.0)  # first row: no upstream wave, dphi/dz = 0
+    # the weights solve a 4x4 Taylor-moment (Vandermonde) system: 100 cond eps (measured 80 eps of 5)
+    vandermonde = np.vstack([np.arange(0.0, -4.0, -1.0) ** p for p in range(4)])
+    weights_round_off = 100 * EPS * np.linalg.cond(vandermonde) * 5.0
+    assert np.allclose(operator[5, 2:6] * dx**2, [-1.0, 4.0, -5.0, 2.0], rtol=0, atol=weights_round_off)
+    assert np.all(operator[0] == 0.0)  # first row: no upstream wave, dphi/dz = 0
 
 
 def test_surface_gradient_is_exact_for_linear_fields_on_the_foil():
@@ -277,7 +310,9 @@ def test_surface_gradient_is_exact_for_linear_fields_on_the_foil():
 
     With the known normal derivative supplied (as the solver does with the source strength), the
     three-point arc-length differences reproduce a linear field on every side panel, the nose included,
-    to round-off; without it the nose panels err by the lean of the difference direction.
+    to round-off, that of differences of the potential over the smallest spacing of the panel
+    centres, 16 eps |phi| / spacing (3.5e-12; measured 2e-14); without it the nose panels err by the
+    lean of the difference direction.
     """
     mesh = foil_mesh(load_case(), chordwise_panels=40, spanwise_panels=6)
     gradient = surface_gradient(mesh)
@@ -286,7 +321,11 @@ def test_surface_gradient_is_exact_for_linear_fields_on_the_foil():
     tangential = field - (normals @ field)[:, None] * normals
     side = np.arange(40 * 6)
     corrected = gradient(mesh.centres @ field, normals @ field)
-    assert np.max(np.linalg.norm(corrected[side] - tangential[side], axis=1)) < 1e-9
+    from scipy.spatial import cKDTree
+
+    spacing = cKDTree(mesh.centres).query(mesh.centres, k=2)[0][:, 1].min()
+    round_off = 16 * EPS * np.abs(mesh.centres @ field).max() / spacing
+    assert np.max(np.linalg.norm(corrected[side] - tangential[side], axis=1)) < round_off
     uncorrected = gradient(mesh.centres @ field)
     assert np.max(np.linalg.norm(uncorrected[side] - tangential[side], axis=1)) > 1e-3
 
