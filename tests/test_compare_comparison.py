@@ -26,10 +26,12 @@ from coupling.studies.comparison import (
     spanwise_response,
 )
 from hydrofoil import load_case
+from round_off import EPS
 
 
 def test_rigid_fit_recovers_a_finite_rigid_motion() -> None:
-    """Translation + a 25 deg rotation about a skew axis: the tracked point's motion and the twist, exact."""
+    """Translation + a 25 deg rotation about a skew axis: the tracked point's motion and the twist, exact
+    up to the round-off of the least-squares fit (64 eps of the coordinates, and of a radian)."""
     case = load_case(None)
     y = 0.7
     section = case.foil.section_to_global(y, case.profile(y, 30).points)
@@ -40,9 +42,9 @@ def test_rigid_fit_recovers_a_finite_rigid_motion() -> None:
     tracked = np.array([0.125, y, 0.0])
     displacement, twist = rigid_section_fit(section, moved - section, tracked)
     expected = pivot + translation + rotation.apply(tracked - pivot) - tracked
-    np.testing.assert_allclose(displacement, expected, atol=1e-13)
+    np.testing.assert_allclose(displacement, expected, rtol=0, atol=64 * EPS * np.abs(section).max())
     chord = rotation.apply([1.0, 0.0, 0.0])
-    assert twist == pytest.approx(math.atan2(-chord[2], chord[0]), abs=1e-13)
+    assert twist == pytest.approx(math.atan2(-chord[2], chord[0]), abs=64 * EPS)
 
 
 def test_nose_up_rotation_is_positive_twist() -> None:
@@ -54,12 +56,13 @@ def test_nose_up_rotation_is_positive_twist() -> None:
     moved = centre + rotation.apply(points - centre)
     assert moved[0, 2] > 0.0  # the leading edge went up
     _, twist = rigid_section_fit(points, moved - points, centre)
-    assert twist == pytest.approx(angle, rel=1e-12)
+    assert twist == pytest.approx(angle, abs=64 * EPS)  # the fit's round-off (radians)
 
 
 def test_spanwise_fit_of_the_reconstructed_beam_surface_equals_the_beam_station_response() -> None:
     """Beam under tip-force:100@0.25 (nonlinear): the fit of the rigid reconstructed sections gives the
-    beam's station displacement and twist to round-off, at every station."""
+    beam's station displacement and twist to round-off, at every station: that of a least-squares fit
+    of the section's points, 64 eps of the chord (and of a radian); measured 1e-3 of it."""
     from beam1d import beam_from_case, displaced_points, named_loads, solve, station_response
     from coupling.studies.compare_models import mid_chord_points, spanwise_stations, surface_grid
     from hydrofoil import MeshLevel, parse_load
@@ -76,18 +79,21 @@ def test_spanwise_fit_of_the_reconstructed_beam_surface_equals_the_beam_station_
     fitted = spanwise_response(surface, stations, tracked, min_points=grid.shape[1])
     for k in (3, len(stations) // 2, len(stations) - 1):
         own = station_response(solution, float(stations[k]), tracked[k])
-        assert fitted["vertical_displacement_m"][k] == pytest.approx(own.vertical_displacement, rel=1e-10, abs=1e-13)
-        assert fitted["twist_deg"][k] == pytest.approx(own.twist_deg, rel=1e-9, abs=1e-12)
+        assert fitted["vertical_displacement_m"][k] == pytest.approx(
+            own.vertical_displacement, abs=64 * EPS * case.foil.chord
+        )
+        assert fitted["twist_deg"][k] == pytest.approx(own.twist_deg, abs=np.degrees(64 * EPS))
     assert fitted["twist_deg"][-1] > 0.0  # the default lay-up twists nose-up when bent up
 
 
 def test_bend_twist_ratio_is_the_least_squares_slope() -> None:
-    """Points on twist = 35.2 w + 0.3 give beta = 35.2 deg/m (the paper's Abaqus 1D value) exactly."""
+    """Points on twist = 35.2 w + 0.3 give beta = 35.2 deg/m (the paper's Abaqus 1D value) exactly (a
+    least-squares line through 9 points: 64 eps; measured 2 eps)."""
     w = np.linspace(-0.01, 0.04, 9)
     fit = bend_twist_ratio(w, PAPER_BEND_TWIST_RATIOS["abaqus_1d"] * w + 0.3)
-    assert fit["beta_deg_per_m"] == pytest.approx(35.2, rel=1e-12)
-    assert fit["intercept_deg"] == pytest.approx(0.3, rel=1e-12)
-    assert fit["r_squared"] == pytest.approx(1.0, abs=1e-12)
+    assert fit["beta_deg_per_m"] == pytest.approx(35.2, rel=64 * EPS)
+    assert fit["intercept_deg"] == pytest.approx(0.3, rel=64 * EPS)
+    assert fit["r_squared"] == pytest.approx(1.0, abs=64 * EPS)
     assert math.isnan(bend_twist_ratio([0.01], [0.3])["beta_deg_per_m"])
 
 

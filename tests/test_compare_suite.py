@@ -10,6 +10,7 @@ import pytest
 
 from coupling.studies import suite
 from hydrofoil import laminate_stiffness, load_case
+from round_off import EPS
 
 
 def test_suite_cases_are_embedded_and_differ_as_documented() -> None:
@@ -23,11 +24,13 @@ def test_suite_cases_are_embedded_and_differ_as_documented() -> None:
     assert angles["naca0015-ud-plus30"] == [0.0, 30.0]
     assert angles["naca0015-ud-pm45"] == [0.0, 45.0, -45.0]
     # the skin's extension-shear coupling A16 makes the section's bend-twist coupling (the skins carry
-    # the bending as membranes); a balanced +-45 pair cancels it, a 0 deg ply has none
+    # the bending as membranes); a balanced +-45 pair cancels it, a 0 deg ply has none (to the round-off
+    # of ply terms of the paper's A16 size: 64 eps), and +30 deg mirrors -30 deg
     a16 = {name: abs(laminate_stiffness(c.skin.regions[0].laminate).a[0, 2]) for name, c in cases.items()}
-    assert a16["naca0015-ud-pm45"] == pytest.approx(0.0, abs=1e-12 * a16["ifremer-naca0015"])
-    assert a16["naca0015-ud0"] == pytest.approx(0.0, abs=1e-12 * a16["ifremer-naca0015"])
-    assert a16["naca0015-ud-plus30"] == pytest.approx(a16["ifremer-naca0015"], rel=1e-12)
+    round_off = 64 * EPS * a16["ifremer-naca0015"]
+    assert a16["naca0015-ud-pm45"] == pytest.approx(0.0, abs=round_off)
+    assert a16["naca0015-ud0"] == pytest.approx(0.0, abs=round_off)
+    assert a16["naca0015-ud-plus30"] == pytest.approx(a16["ifremer-naca0015"], abs=round_off)
     carbon = cases["naca0015-carbon"].skin.regions[0].laminate.plies
     assert {p.material.name for p in carbon} == {"carbon-epoxy"} and carbon[1].material.e1 == 181.0e9
     assert cases["naca0015-stiff-foam"].core.e1 == pytest.approx(10.0 * paper.core.e1)

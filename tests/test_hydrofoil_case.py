@@ -56,7 +56,7 @@ def test_default_case_holds_the_paper_tables() -> None:
 def test_ud_ply_keeps_the_papers_g23_with_an_admissible_nu23() -> None:
     """G23 = 0.9 GPa with E2 = 5.1 GPa would need nu23 = E2 / (2 G23) - 1 = 1.83 under transverse isotropy."""
     ud = load_case().laminates["skin"].plies[1].material
-    assert math.isclose(ud.e2 / (2 * ud.g23) - 1, 1.8333, rel_tol=1e-4)
+    assert math.isclose(ud.e2 / (2 * ud.g23) - 1, 1.8333, rel_tol=1e-4)  # 1.8333...: four decimals
     assert ud.nu23 == 0.4 and not ud.is_isotropic
 
 
@@ -283,6 +283,7 @@ documents = st.recursive(
 )
 
 
+# No deadline and no too-slow health check: both time the examples, and the machine may be loaded.
 @settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.dictionaries(keys, documents, max_size=10))
 def test_random_documents_raise_only_input_errors(document: dict) -> None:
@@ -293,7 +294,7 @@ def test_random_documents_raise_only_input_errors(document: dict) -> None:
         pass
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(st.tuples(st.sampled_from(ALL_PATHS), st.one_of(st.just(DELETE), toml_values)), min_size=1, max_size=3))
 def test_mutated_default_case_raises_only_input_errors(mutations) -> None:
     """The default case with random keys replaced or removed: a Case or an InputError, nothing else."""

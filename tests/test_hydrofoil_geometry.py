@@ -16,6 +16,7 @@ import pytest
 
 from hydrofoil import FlowCondition, Foil, Profile, load_case, naca_profile, net_upward_force, section_summary
 from hydrofoil.errors import InputError
+from round_off import EPS
 
 COEFFICIENTS = (0.2969, -0.1260, -0.3516, 0.2843, -0.1036)
 POWERS = (0.5, 1.0, 2.0, 3.0, 4.0)
@@ -38,12 +39,13 @@ def test_naca0015_thickness_is_15_percent_near_30_percent_chord() -> None:
 
 
 def test_naca0015_closed_trailing_edge_and_orientation() -> None:
-    """The contour closes at the TE (one vertex) and runs counter-clockwise with outward normals."""
+    """The contour closes at the TE (one vertex) and runs counter-clockwise with outward normals; the TE
+    and LE vertices are the chord's ends to a few roundings (4 eps of the chord)."""
     profile = Profile.from_naca(naca_profile("0015"), 0.25, 100)
     te = profile.points[0]
-    np.testing.assert_allclose(te, [0.25, 0.0], atol=1e-15)
+    np.testing.assert_allclose(te, [0.25, 0.0], rtol=0, atol=4 * EPS * 0.25)
     assert len(profile.points) == 200  # 2 x 100 panels, TE and LE once each
-    np.testing.assert_allclose(profile.points[profile.leading_edge_index], [0.0, 0.0], atol=1e-15)
+    np.testing.assert_allclose(profile.points[profile.leading_edge_index], [0.0, 0.0], rtol=0, atol=4 * EPS * 0.25)
     normals = profile.outward_normals()
     mid = profile.segment_midpoints()
     centroid = profile.centroid
@@ -55,14 +57,16 @@ def test_naca0015_closed_trailing_edge_and_orientation() -> None:
 
 @pytest.mark.parametrize("n_per_side", [200, 800])
 def test_naca0015_area_and_centroid_against_exact_quadrature(n_per_side: int) -> None:
-    """Polygon area and centroid converge to the exact integrals (O(1/n^2) with cosine spacing)."""
+    """Polygon area and centroid converge to the exact integrals (O(1/n^2) with cosine spacing); the
+    centroid lies on the chord by symmetry, to the round-off of a sum over the 2 n vertices (2 n eps of
+    the chord; measured 0)."""
     chord = 0.25
     area, x_centroid = _exact_area_and_centroid(0.15, chord)
     profile = Profile.from_naca(naca_profile("0015"), chord, n_per_side)
     tolerance = 2.0 / n_per_side**2 * 10  # second-order chord error of the polygon, with margin
     assert abs(profile.area - area) / area < tolerance
     assert abs(profile.centroid[0] - x_centroid) / chord < tolerance
-    assert abs(profile.centroid[1]) < 1e-14
+    assert abs(profile.centroid[1]) < 2 * n_per_side * EPS * chord
 
 
 def test_cambered_profile_camber_line() -> None:
@@ -70,7 +74,7 @@ def test_cambered_profile_camber_line() -> None:
     section = naca_profile("NACA 2412")
     assert (section.max_camber, section.camber_position, section.thickness) == (0.02, 0.4, 0.12)
     zc, _ = section.camber_line(np.array([0.4]))
-    assert abs(zc[0] - 0.02) < 1e-15
+    assert abs(zc[0] - 0.02) < 4 * EPS * 0.02  # the camber line's maximum: a few roundings
     profile = Profile.from_naca(section, 1.0, 300)
     assert profile.centroid[1] > 0  # camber lifts the centroid
 
@@ -82,29 +86,31 @@ def test_bad_designations(text: str) -> None:
 
 
 def test_taper_and_twist_place_sections_about_mid_chord() -> None:
-    """A tapered, twisted foil keeps its mid-chord line straight at x = c_root / 2, z = 0."""
+    """A tapered, twisted foil keeps its mid-chord line straight at x = c_root / 2, z = 0 (a scaling, a
+    rotation and an arctangent: 64 eps; the volume a sum over the 400 vertices, 400 eps)."""
     foil = Foil(naca_profile("0012"), chord=0.3, span=2.0, tip_chord_ratio=0.5, tip_twist_deg=4.0)
     tip = foil.profile_at(2.0, 50)
-    np.testing.assert_allclose(tip.chord, 0.15, rtol=1e-12)
+    np.testing.assert_allclose(tip.chord, 0.15, rtol=64 * EPS)
     placed = foil.section_to_global(2.0, tip.points)
     le, te = placed[tip.leading_edge_index], placed[0]
-    np.testing.assert_allclose(0.5 * (le + te), [0.15, 2.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(0.5 * (le + te), [0.15, 2.0, 0.0], rtol=0, atol=64 * EPS * 2.0)
     twist = math.degrees(math.atan2(le[2] - te[2], te[0] - le[0]))
-    np.testing.assert_allclose(twist, 4.0, rtol=1e-10)  # nose-up: the LE above the TE
+    np.testing.assert_allclose(twist, 4.0, rtol=64 * EPS)  # nose-up: the LE above the TE
     # exact volume of a linearly tapered prism: A1 L (1 + r + r^2) / 3
     area_root = Profile.from_naca(naca_profile("0012"), 0.3, 200).area
-    np.testing.assert_allclose(foil.volume(), area_root * 2.0 * (1 + 0.5 + 0.25) / 3, rtol=1e-10)
+    np.testing.assert_allclose(foil.volume(), area_root * 2.0 * (1 + 0.5 + 0.25) / 3, rtol=400 * EPS)
 
 
 def test_flow_frame_places_the_mid_chord_axis_at_depth() -> None:
-    """alpha nose-up about the mid-chord axis; the axis goes to z = -h; the maps invert each other."""
+    """alpha nose-up about the mid-chord axis; the axis goes to z = -h; the maps invert each other (a
+    rotation and a shift each way: 16 eps of the coordinates)."""
     condition = FlowCondition(speed=0.8, alpha_deg=4.0, depth=0.69)
     foil_points = np.array([[0.0, 0.3, 0.0], [0.125, 0.3, 0.0], [0.25, 1.0, 0.0]])
     flow_points = condition.to_flow_frame(foil_points, chord=0.25)
-    np.testing.assert_allclose(flow_points[1], [0.125, 0.3, -0.69], atol=1e-15)
+    np.testing.assert_allclose(flow_points[1], [0.125, 0.3, -0.69], rtol=0, atol=16 * EPS)
     assert flow_points[0, 2] > -0.69 > flow_points[2, 2]  # LE up, TE down: nose-up
-    np.testing.assert_allclose(condition.to_foil_frame(flow_points, chord=0.25), foil_points, atol=1e-14)
-    np.testing.assert_allclose(condition.froude_chord(0.25), 0.8 / math.sqrt(9.81 * 0.25), rtol=1e-15)
+    np.testing.assert_allclose(condition.to_foil_frame(flow_points, chord=0.25), foil_points, rtol=0, atol=16 * EPS)
+    np.testing.assert_allclose(condition.froude_chord(0.25), 0.8 / math.sqrt(9.81 * 0.25), rtol=4 * EPS)
 
 
 def test_default_case_mass_and_buoyancy_hand_calculation() -> None:

@@ -9,6 +9,10 @@ madfam-org/hyperobjects-spec, tests/test_sheet_laminate.py).
 S. P. C. Marques/P. T. R. Mendonça, *Materiais Compostos e Estruturas-sanduíche*, Manole, 2005, p. 201
 ([45/0/45] laminate; full-precision values as coded in rafaelpsilva07/composipy, tests/test_Laminate.py).
 R. M. Jones, *Mechanics of Composite Materials*, 2nd ed., 1999, §2.6 (invariants U1-U5 of Q-bar).
+
+Round-off: the identities checked against closed forms take a few tens of operations (rotations of a
+3x3 or 6x6 matrix, sums over the plies), so they hold to 64 eps of the largest term (measured at most
+1.5 eps); inverses of the 6x6 stiffness and compliance to 100 cond eps (`round_off.solve_tolerance`).
 """
 
 from __future__ import annotations
@@ -29,6 +33,9 @@ from hydrofoil import (
     transversely_isotropic_material,
 )
 from hydrofoil.materials import OrthotropicMaterial
+from round_off import EPS, solve_tolerance
+
+ROUND_OFF = 64 * EPS  # a few tens of operations (module doc)
 
 # Kaw's graphite/epoxy (T300/5208): E1 = 181 GPa, E2 = 10.3 GPa, nu12 = 0.28, G12 = 7.17 GPa.
 GRAPHITE_EPOXY = transversely_isotropic_material("graphite-epoxy", 181e9, 10.3e9, 0.28, 7.17e9, 0.3, 1600.0)
@@ -47,7 +54,7 @@ def test_kaw_example_2_6_reduced_stiffness() -> None:
     """Q of graphite/epoxy: Q11 = 181.8, Q12 = 2.897, Q22 = 10.35, Q66 = 7.17 GPa (Kaw Ex. 2.6)."""
     q = GRAPHITE_EPOXY.reduced_stiffness() / 1e9
     published = np.array([[181.8, 2.897, 0.0], [2.897, 10.35, 0.0], [0.0, 0.0, 7.17]])
-    np.testing.assert_allclose(q, published, rtol=KAW_TOLERANCE, atol=1e-12)
+    np.testing.assert_allclose(q, published, rtol=KAW_TOLERANCE, atol=ROUND_OFF * 181.8)  # Q16 = Q26 = 0
 
 
 def test_kaw_example_2_7_transformed_reduced_stiffness_60_degrees() -> None:
@@ -94,7 +101,7 @@ def test_mendonca_symmetric_45_0_45_laminate_to_1e6() -> None:
     )
     np.testing.assert_allclose(stiffness.a / 1e3, a_published, rtol=1e-6)  # N/m -> N/mm
     np.testing.assert_allclose(stiffness.d * 1e3, d_published, rtol=1e-6)  # N m -> N mm
-    np.testing.assert_allclose(stiffness.b, 0.0, atol=1e-9 * np.abs(stiffness.a).max() * 12e-3)
+    np.testing.assert_allclose(stiffness.b, 0.0, atol=ROUND_OFF * np.abs(stiffness.a).max() * 12e-3)  # symmetric
 
 
 def test_symmetric_cross_ply_closed_form() -> None:
@@ -107,13 +114,13 @@ def test_symmetric_cross_ply_closed_form() -> None:
     laminate = Laminate(tuple(Ply(GRAPHITE_EPOXY, h / 4, a) for a in (0.0, 90.0, 90.0, 0.0)))
     stiffness = laminate_stiffness(laminate)
     q = GRAPHITE_EPOXY.reduced_stiffness()
-    np.testing.assert_allclose(stiffness.a[0, 0], (q[0, 0] + q[1, 1]) * h / 2, rtol=1e-12)
-    np.testing.assert_allclose(stiffness.a[1, 1], (q[0, 0] + q[1, 1]) * h / 2, rtol=1e-12)
+    np.testing.assert_allclose(stiffness.a[0, 0], (q[0, 0] + q[1, 1]) * h / 2, rtol=ROUND_OFF)
+    np.testing.assert_allclose(stiffness.a[1, 1], (q[0, 0] + q[1, 1]) * h / 2, rtol=ROUND_OFF)
     # outer plies from h/4 to h/2: (h^3/8 - h^3/64)/3 = 7 h^3/192 each side; inner: h^3/192 each side
-    np.testing.assert_allclose(stiffness.d[0, 0], h**3 * (7 * q[0, 0] + q[1, 1]) / 96, rtol=1e-12)
-    np.testing.assert_allclose(stiffness.d[1, 1], h**3 * (7 * q[1, 1] + q[0, 0]) / 96, rtol=1e-12)
+    np.testing.assert_allclose(stiffness.d[0, 0], h**3 * (7 * q[0, 0] + q[1, 1]) / 96, rtol=ROUND_OFF)
+    np.testing.assert_allclose(stiffness.d[1, 1], h**3 * (7 * q[1, 1] + q[0, 0]) / 96, rtol=ROUND_OFF)
     assert laminate.is_symmetric()
-    np.testing.assert_allclose(stiffness.b, 0.0, atol=1e-9 * np.abs(stiffness.a).max() * h)
+    np.testing.assert_allclose(stiffness.b, 0.0, atol=ROUND_OFF * np.abs(stiffness.a).max() * h)
     a_over_h = stiffness.a / h / 1e9
     np.testing.assert_allclose([a_over_h[0, 0], a_over_h[0, 1], a_over_h[2, 2]], [96.08, 2.89, 7.17], rtol=2.5e-3)
 
@@ -124,32 +131,36 @@ def test_invariants_of_rotated_reduced_stiffness(angle: float) -> None:
     Q-bar equals U1 + U2 cos 2a + U3 cos 4a etc."""
     q = GRAPHITE_EPOXY.reduced_stiffness()
     q_bar = transformed_reduced_stiffness(q, angle)
-    np.testing.assert_allclose(q_bar[0, 0] + q_bar[1, 1] + 2 * q_bar[0, 1], q[0, 0] + q[1, 1] + 2 * q[0, 1], rtol=1e-12)
-    np.testing.assert_allclose(q_bar[2, 2] - q_bar[0, 1], q[2, 2] - q[0, 1], rtol=1e-12)
+    scale = q[0, 0]  # the largest term
+    np.testing.assert_allclose(
+        q_bar[0, 0] + q_bar[1, 1] + 2 * q_bar[0, 1], q[0, 0] + q[1, 1] + 2 * q[0, 1], rtol=0, atol=ROUND_OFF * scale
+    )
+    np.testing.assert_allclose(q_bar[2, 2] - q_bar[0, 1], q[2, 2] - q[0, 1], rtol=0, atol=ROUND_OFF * scale)
     q11, q12, q22, q66 = q[0, 0], q[0, 1], q[1, 1], q[2, 2]
     u1 = (3 * q11 + 3 * q22 + 2 * q12 + 4 * q66) / 8
     u2 = (q11 - q22) / 2
     u3 = (q11 + q22 - 2 * q12 - 4 * q66) / 8
     a = np.deg2rad(angle)
-    scale = q11
-    assert abs(q_bar[0, 0] - (u1 + u2 * np.cos(2 * a) + u3 * np.cos(4 * a))) < 1e-12 * scale
-    assert abs(q_bar[0, 2] - (u2 * np.sin(2 * a) / 2 + u3 * np.sin(4 * a))) < 1e-12 * scale
+    assert abs(q_bar[0, 0] - (u1 + u2 * np.cos(2 * a) + u3 * np.cos(4 * a))) < ROUND_OFF * scale
+    assert abs(q_bar[0, 2] - (u2 * np.sin(2 * a) / 2 + u3 * np.sin(4 * a))) < ROUND_OFF * scale
 
 
 def test_bond_rotation_agrees_with_plane_stress_transformation() -> None:
-    """Rotating the 3D stiffness with the Bond matrix and condensing sigma33 = tau13 = tau23 = 0 gives Q-bar."""
+    """Rotating the 3D stiffness with the Bond matrix and condensing sigma33 = tau13 = tau23 = 0 gives Q-bar
+    (two inverses: 100 cond eps of the Jacobi-scaled 6x6 stiffness, relative to the largest term)."""
     angle = 37.0
     c_rotated = rotated_stiffness(GRAPHITE_EPOXY.stiffness_matrix(), _rotation_about_z(angle))
     s_rotated = np.linalg.inv(c_rotated)
     in_plane = [0, 1, 5]  # Voigt 11, 22, 12
     q_from_3d = np.linalg.inv(s_rotated[np.ix_(in_plane, in_plane)])
-    np.testing.assert_allclose(
-        q_from_3d, transformed_reduced_stiffness(GRAPHITE_EPOXY.reduced_stiffness(), angle), rtol=1e-10, atol=1e-3
-    )
-    # a rotation keeps the stiffness positive definite with the same eigenvalues
+    expected = transformed_reduced_stiffness(GRAPHITE_EPOXY.reduced_stiffness(), angle)
+    inverses = solve_tolerance(c_rotated) * np.abs(expected).max()
+    np.testing.assert_allclose(q_from_3d, expected, rtol=0, atol=inverses)
+    # the inverse of a Bond matrix is the Bond matrix of the inverse rotation (an inverse of an
+    # orthogonal-like 6x6: 100 cond eps, entries of order 1)
     rotation = _rotation_about_z(angle)
     m = bond_matrix(rotation)
-    np.testing.assert_allclose(np.linalg.inv(m), bond_matrix(rotation.T), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.inv(m), bond_matrix(rotation.T), rtol=0, atol=100 * EPS * np.linalg.cond(m))
 
 
 def test_default_skin_is_unsymmetric() -> None:
@@ -161,11 +172,14 @@ def test_default_skin_is_unsymmetric() -> None:
     assert np.abs(stiffness.b).max() > 1e-3 * np.abs(stiffness.a).max() * skin.thickness
     mirrored = Laminate(skin.plies + tuple(reversed(skin.plies)))
     assert mirrored.is_symmetric()
-    np.testing.assert_allclose(laminate_stiffness(mirrored).b, 0.0, atol=1e-9)
+    np.testing.assert_allclose(
+        laminate_stiffness(mirrored).b, 0.0, atol=ROUND_OFF * np.abs(stiffness.a).max() * mirrored.thickness
+    )
 
 
 def test_reference_offset_keeps_compliance_invariant() -> None:
-    """Moving the reference surface changes A, B, D but not the laminate's physical response."""
+    """Moving the reference surface changes A, B, D but not the laminate's physical response (to the
+    round-off of the sums over the plies and of the transform, 64 eps of the largest term)."""
     skin = load_case().laminates["skin"]
     mid = laminate_stiffness(skin).abd()
     inner = laminate_stiffness(skin, reference_offset=-skin.thickness / 2).abd()
@@ -173,7 +187,7 @@ def test_reference_offset_keeps_compliance_invariant() -> None:
     # (eps_mid, kappa) = T (eps_inner, kappa) with T = [[I, (t/2) I], [0, I]] and K_inner = T^T K_mid T.
     t = np.eye(6)
     t[0:3, 3:6] = np.eye(3) * (skin.thickness / 2)
-    np.testing.assert_allclose(inner, t.T @ mid @ t, rtol=1e-10, atol=1e-9)
+    np.testing.assert_allclose(inner, t.T @ mid @ t, rtol=0, atol=ROUND_OFF * np.abs(mid).max())
 
 
 def test_planform_angles_mirror_on_the_lower_skin() -> None:
@@ -184,11 +198,12 @@ def test_planform_angles_mirror_on_the_lower_skin() -> None:
     axis = np.array([[0.0, 1.0, 0.0], [0.0, 1.0, 0.0]])
     normals = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]])
     angles = local_ply_angles([0.0, -30.0], axis, normals)
-    np.testing.assert_allclose(angles, [[0.0, -30.0], [0.0, 30.0]], atol=1e-12)
+    np.testing.assert_allclose(angles, [[0.0, -30.0], [0.0, 30.0]], rtol=0, atol=ROUND_OFF * 30.0)  # an arctangent
 
 
 def test_batched_stiffness_equals_single_laminates() -> None:
-    """laminate_stiffness over (m, n_plies) angle sets equals one call per set."""
+    """laminate_stiffness over (m, n_plies) angle sets equals one call per set (the same operations
+    batched: 64 eps of the largest term; measured 0)."""
     skin = load_case().laminates["skin"]
     rng = np.random.default_rng(3)
     sets = rng.uniform(-90, 90, size=(5, len(skin.plies)))
@@ -197,5 +212,5 @@ def test_batched_stiffness_equals_single_laminates() -> None:
         single = laminate_stiffness(
             Laminate(tuple(Ply(p.material, p.thickness, a) for p, a in zip(skin.plies, angles, strict=False)))
         )
-        np.testing.assert_allclose(batched.d[i], single.d, rtol=1e-12)
-        np.testing.assert_allclose(batched.b[i], single.b, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(batched.d[i], single.d, rtol=0, atol=ROUND_OFF * np.abs(single.d).max())
+        np.testing.assert_allclose(batched.b[i], single.b, rtol=0, atol=ROUND_OFF * np.abs(single.b).max())

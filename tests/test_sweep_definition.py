@@ -23,6 +23,7 @@ from coupling.sweeps import (
     with_layup_angle,
 )
 from hydrofoil import InputError, laminate_stiffness, load_case
+from round_off import EPS
 from sweep_functions import failing_above_three_degrees, laminate_case
 
 CASE = load_case()
@@ -62,15 +63,16 @@ def test_unidirectional_ply_is_the_most_anisotropic_one() -> None:
 
 
 def test_layup_angle_flips_bend_twist_term() -> None:
-    """D16 is odd in the UD angle and zero at 0 deg (Jones Eq. 2.84: Q16 bar odd in theta; taffeta at 0 deg)."""
+    """D16 is odd in the UD angle and zero at 0 deg (Jones Eq. 2.84: Q16 bar odd in theta; taffeta at 0 deg),
+    to the round-off of the few tens of products of the lamination sums (64 eps of D11)."""
 
     def d16(angle: float) -> float:
         return float(laminate_stiffness(with_layup_angle(CASE, angle).skin.regions[0].laminate).d[0, 2])
 
     reference = laminate_stiffness(CASE.skin.regions[0].laminate).d
     assert d16(-30.0) == reference[0, 2]
-    assert d16(30.0) == pytest.approx(-d16(-30.0), rel=1e-12)
-    assert abs(d16(0.0)) <= 1e-12 * abs(reference[0, 0])
+    assert d16(30.0) == pytest.approx(-d16(-30.0), abs=64 * EPS * abs(reference[0, 0]))
+    assert abs(d16(0.0)) <= 64 * EPS * abs(reference[0, 0])
     modified = with_layup_angle(CASE, 45.0)
     assert modified.laminates["skin"] == modified.skin.regions[0].laminate
     assert modified.skin.regions[0].laminate.plies[0] == CASE.skin.regions[0].laminate.plies[0]

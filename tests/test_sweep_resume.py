@@ -28,6 +28,7 @@ from coupling.sweeps import (
 )
 from coupling.sweeps.figures import figure_data, write_figures
 from hydrofoil import InputError, laminate_stiffness, load_case
+from round_off import EPS
 from sweep_functions import failing_above_three_degrees, laminate_case
 
 CASE = load_case()
@@ -38,7 +39,8 @@ def _sweep(out: Path, **changes) -> Sweep:
 
 
 def _files(out: Path) -> dict[str, bytes]:
-    return {path.name: path.read_bytes() for path in sorted((out / "cases").glob("*.json"))}
+    # a writer's temporary file (.NAME.json.XXXX.part.json) is not a record
+    return {path.name: path.read_bytes() for path in sorted((out / "cases").glob("*.json")) if path.name[0] != "."}
 
 
 def test_failed_case_is_recorded_and_the_others_go_on(tmp_path: Path) -> None:
@@ -54,7 +56,7 @@ def test_failed_case_is_recorded_and_the_others_go_on(tmp_path: Path) -> None:
     done = read_record(record_path(tmp_path, "1d_U1.2_hc1_a+2"))
     stiffness = laminate_stiffness(CASE.skin.regions[0].laminate)
     assert done["status"] == "done" and done["result"]["d16_n_m"] == float(stiffness.d[0, 2])
-    assert done["result"]["dynamic_pressure_pa"] == pytest.approx(0.5 * 1000.0 * 1.2**2, rel=1e-15)
+    assert done["result"]["dynamic_pressure_pa"] == pytest.approx(0.5 * 1000.0 * 1.2**2, rel=4 * EPS)  # 3 products
 
 
 def test_rerun_skips_finished_cases_and_retries_failed_ones(tmp_path: Path) -> None:
@@ -136,15 +138,15 @@ def test_figures_plot_the_papers_series(tmp_path: Path) -> None:
     ((_, series),) = figures["cl_alpha.png"].panels
     x, y = series["U = 1.2 m/s, UD -30 deg"]
     assert x == (-4.0, 0.0, 4.0)
-    assert y == pytest.approx([0.1 * a + 1.2 + 0.0276 - 0.03 for a in x], rel=1e-12)
+    assert y == pytest.approx([0.1 * a + 1.2 + 0.0276 - 0.03 for a in x], rel=16 * EPS)  # sums of 4 terms
     _, series = figures["cl_depth.png"].panels[0]
     assert series["U = 1.2 m/s, UD +0 deg"][0] == (1.0, 2.76)  # h/c = 0.5 failed at 1.2 m/s
     assert series["U = 0.8 m/s, UD +0 deg"][0] == (0.5, 1.0, 2.76)
     (twist_label, _), (_, displacement) = figures["deformation_depth.png"].panels
     assert "twist" in twist_label
     assert displacement["U = 0.8 m/s, UD -30 deg"][1] == pytest.approx(
-        [1e-3 * (0.4 + 0.8 + 0.01 * h - 0.03) * 1e3 for h in (0.5, 1.0, 2.76)], rel=1e-12
-    )  # plotted in mm
+        [1e-3 * (0.4 + 0.8 + 0.01 * h - 0.03) * 1e3 for h in (0.5, 1.0, 2.76)], rel=16 * EPS
+    )  # plotted in mm (sums of 4 terms and 2 scalings)
     cl_layup = figures["layup.png"].panels[0][1]["U = 0.8 m/s"]
     assert cl_layup[0] == (-30.0, 0.0)
     paths = write_figures(sweep, cases, records, tmp_path)
