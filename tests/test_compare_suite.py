@@ -98,7 +98,9 @@ def test_one_case_suite_run_writes_the_summary(tmp_path: Path, headless_viewer) 
     stored = json.loads((out / "suite.json").read_text())
     (row,) = stored["summary"]["rows"]
     assert row["verdict"] in ("good", "marginal", "not good enough")
-    assert stored["summary"]["conclusion"] and row["structure_speedup"] > 1.0
+    assert stored["summary"]["conclusion"]
+    # a ratio of wall times: its size depends on the machine's load (the benchmarks measure it)
+    assert math.isfinite(row["structure_speedup"]) and row["structure_speedup"] > 0.0
     assert "| reduced-naca0015 |" in (out / "suite.md").read_text()
     (values,) = record.read_component(
         out / "suite.rrd", "/summary/worst_difference_pct/station_displacement", "BarChart:values"

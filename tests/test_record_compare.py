@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from coupling import record
+from round_off import EPS
 
 
 @pytest.fixture(scope="module")
@@ -57,7 +58,10 @@ def test_tip_series_equal_the_histories(recording) -> None:
             label = f"alpha{run['condition']['alpha_deg']:g}deg"
             iterations, tip_mm = record.read_series(path, f"/fsi/history/tip_displacement_mm/{model}/{label}")
             np.testing.assert_array_equal(iterations, [row["iteration"] for row in run["history"]])
-            np.testing.assert_allclose(tip_mm, [1e3 * row["tip_displacement_m"] for row in run["history"]], rtol=1e-12)
+            # float64 both ways, one scaling to mm: 4 eps
+            np.testing.assert_allclose(
+                tip_mm, [1e3 * row["tip_displacement_m"] for row in run["history"]], rtol=4 * EPS
+            )
 
 
 def test_spanwise_charts_equal_the_spanwise_records(recording) -> None:
@@ -70,8 +74,8 @@ def test_spanwise_charts_equal_the_spanwise_records(recording) -> None:
             (abscissa,) = record.read_component(
                 path, f"/structure/{slug}/spanwise/twist_deg/{model}", "BarChart:abscissa"
             )
-            np.testing.assert_allclose(values, spanwise["twist_deg"], rtol=1e-12)
-            np.testing.assert_allclose(abscissa, spanwise["y_m"], rtol=1e-12)
+            np.testing.assert_allclose(values, spanwise["twist_deg"], rtol=4 * EPS)  # the same float64 values
+            np.testing.assert_allclose(abscissa, spanwise["y_m"], rtol=4 * EPS)
 
 
 def test_topology_once_positions_per_iteration(recording) -> None:

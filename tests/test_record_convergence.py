@@ -20,6 +20,7 @@ import pytest
 
 from coupling import record
 from coupling.studies.gci import grid_convergence
+from round_off import EPS
 
 SIZES = np.array([4e-3, 2e-3, 1e-3, 0.5e-3])  # m, refinement ratio 2
 TIMELINE = "element size (µm)"
@@ -96,7 +97,9 @@ def test_plotted_series_are_the_differences_to_the_richardson_value_in_percent(c
         # and against the study record itself: (f - extrapolated) / |extrapolated|
         quantity = study["quantities"][name]
         from_record = 100.0 * (np.array(quantity["values"]) - quantity["extrapolated"]) / abs(quantity["extrapolated"])
-        np.testing.assert_allclose(logged, from_record[::-1], rtol=1e-12, atol=0.0)
+        # the same float64 operations each way, up to their order: 16 eps of 100 |v| / |v_ref|
+        round_off = 16 * EPS * 100.0 * np.abs(quantity["values"]).max() / abs(quantity["extrapolated"])
+        np.testing.assert_allclose(logged, from_record[::-1], rtol=0.0, atol=round_off)
         (extrapolated,) = record.read_component(path, f"/convergence/difference/{group}/{name}", "reference_value")
         assert float(extrapolated[0]) == quantity["extrapolated"]
 
@@ -106,8 +109,8 @@ def test_a_quantity_without_observed_order_is_plotted_against_its_finest_value(c
     assert np.isnan(study["quantities"]["K16"]["observed_order"])
     sizes_um, logged = record.read_series(path, "/convergence/difference/coupling_terms/K16", timeline=TIMELINE)
     np.testing.assert_array_equal(sizes_um, [500, 1000, 2000, 4000])
-    # exact: (0.95 - 1) / 1 etc. in binary floating point, one rounding each
-    np.testing.assert_allclose(logged, [0.0, -5.0, 10.0, 0.0], rtol=0.0, atol=1e-12)
+    # exact but for the roundings of (0.95 - 1) / 1 etc. in binary floating point: 16 eps of 100 %
+    np.testing.assert_allclose(logged, [0.0, -5.0, 10.0, 0.0], rtol=0.0, atol=16 * EPS * 100.0)
 
 
 def test_gci_series_are_the_record_gci_of_each_level_in_percent(convergence_recording) -> None:
@@ -198,6 +201,7 @@ def test_without_layout_the_sizes_come_from_the_quantities(tmp_path: Path) -> No
     timeline = "mesh size (x 1e-06)"  # the smallest size 5e-4 needs 1e6 to round within 0.5 %
     sizes, logged = record.read_series(path, "/convergence/difference/other_quantities/twist", timeline=timeline)
     np.testing.assert_array_equal(sizes, [500, 1000, 2000, 4000])
+    # the extrapolated value's 1e-12 relative error, as in the first test: 1e-9 % is far above it
     np.testing.assert_allclose(logged, 1.0 * (SIZES[::-1] / SIZES[-1]) ** 2, rtol=0.0, atol=1e-9)
 
 

@@ -18,6 +18,7 @@ import pytest
 
 from coupling import record
 from hydrofoil import load_case
+from round_off import EPS
 
 TIP_DEFLECTION = 0.04  # m, a plausible tip deflection of the default foil under 4 deg of incidence
 TIP_TWIST_DEG = 1.5
@@ -108,9 +109,9 @@ def test_tip_series_equals_the_history(fsi_recording) -> None:
     iterations, tip_mm = record.read_series(path, "/fsi/history/tip_displacement_mm/tip_displacement_m")
     expected = [1e3 * np.linalg.norm(row["tip_displacement_m"]) for row in result["history"]]
     np.testing.assert_array_equal(iterations, [row["iteration"] for row in result["history"]])
-    np.testing.assert_allclose(tip_mm, expected, rtol=1e-15)
+    np.testing.assert_allclose(tip_mm, expected, rtol=4 * EPS)  # float64, the same few operations
     _, eps_f = record.read_series(path, "/fsi/history/residual/eps_f")
-    np.testing.assert_allclose(eps_f, [row["eps_f"] for row in result["history"]], rtol=1e-15)
+    np.testing.assert_allclose(eps_f, [row["eps_f"] for row in result["history"]], rtol=4 * EPS)
 
 
 def test_surface_topology_is_static_and_logged_once(fsi_recording) -> None:
@@ -123,13 +124,17 @@ def test_surface_topology_is_static_and_logged_once(fsi_recording) -> None:
     assert len(static_triangles) == 1 and not temporal_triangles
     np.testing.assert_array_equal(static_triangles[0], surface["triangles"])
     (positions,) = record.read_component(path, entity, "Mesh3D:vertex_positions", static=False)
-    np.testing.assert_allclose(positions, surface["vertices"] + surface["displacement"], atol=1e-7)
+    deformed = surface["vertices"] + surface["displacement"]
+    # float32 positions: half a float32 ulp of the largest coordinate
+    np.testing.assert_allclose(
+        positions, deformed, rtol=0, atol=0.5 * np.finfo(np.float32).eps * np.abs(deformed).max()
+    )
     (magnitude,) = record.read_component(path, entity, "displacement_m")
-    np.testing.assert_allclose(magnitude, np.linalg.norm(surface["displacement"], axis=1), rtol=1e-15)
+    np.testing.assert_allclose(magnitude, np.linalg.norm(surface["displacement"], axis=1), rtol=4 * EPS)
     # at the tip the nose-up twist lifts the leading edge above the bending deflection; the clamp is at rest
     y = surface["vertices"][:, 1]
     assert magnitude[y == y.max()].max() > TIP_DEFLECTION
-    assert magnitude[y == 0.0].max() == pytest.approx(0.0, abs=1e-15)
+    assert magnitude[y == 0.0].max() == 0.0  # w(0) = 0 and no twist at the root: exactly
 
 
 def test_pressure_faces_are_flat_coloured_with_values_stored(fsi_recording) -> None:

@@ -13,6 +13,7 @@ import numpy as np
 
 from coupling import record
 from coupling.cli import main
+from round_off import EPS
 
 
 def test_fsi_out_writes_the_recording(tmp_path: Path, headless_viewer) -> None:
@@ -27,7 +28,8 @@ def test_fsi_out_writes_the_recording(tmp_path: Path, headless_viewer) -> None:
     path = out / "fsi-1d.rrd"
     iterations, tip_mm = record.read_series(path, "/fsi/history/tip_displacement_mm/tip_displacement_m")
     np.testing.assert_array_equal(iterations, [row["iteration"] for row in result["history"]])
-    np.testing.assert_allclose(tip_mm, [1e3 * row["tip_displacement_m"] for row in result["history"]], rtol=1e-12)
+    # float64 both ways, one scaling to mm: 4 eps
+    np.testing.assert_allclose(tip_mm, [1e3 * row["tip_displacement_m"] for row in result["history"]], rtol=4 * EPS)
     assert len(record.read_component(path, "/fsi/structure/surface", "Mesh3D:triangle_indices", static=True)) == 1
     (pressure,) = record.read_component(path, "/fsi/flow/pressure", "pressure_pa")
     assert pressure.shape == (result["settings"]["n_fluid_panels"],) and np.all(np.isfinite(pressure))
