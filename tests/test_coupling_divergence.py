@@ -45,6 +45,7 @@ from hydrofoil.settings import BeamSettings, CouplingSettings, Relaxation
 
 EI, GJ, SPAN, CHORD, SLOPE = 1000.0, 100.0, 1.375, 0.25, 2.0 * math.pi
 N_ELEMENTS = 40
+ROOT_TOLERANCE = 1e-12  # brentq's xtol for the closed form's first root, relative to the K = 0 value
 
 
 def _determinant(lambda_e: float, lambda_k: float) -> float:
@@ -67,14 +68,18 @@ def closed_form_divergence(offset: float, coupling: float) -> float:
     grid = np.geomspace(1e-3, 1e3, 600) * nominal  # 1.5 % steps: the first root cannot be skipped here
     values = np.array([det(q) for q in grid])
     first = int(np.flatnonzero(np.sign(values[1:]) != np.sign(values[:-1]))[0])
-    return brentq(det, grid[first], grid[first + 1], xtol=1e-12 * nominal)
+    return brentq(det, grid[first], grid[first + 1], xtol=ROOT_TOLERANCE * nominal)
 
 
 def test_closed_form_reproduces_the_classic_constants() -> None:
-    """The determinant gives pi^2/4, 6.3297 and the beta = -1, +1 values quoted above."""
+    """The determinant gives pi^2/4, 6.3297 and the beta = -1, +1 values quoted above.
+
+    pi^2 / 4 to 1000 times the root finder's tolerance (the determinant's round-off near its simple
+    root; measured 4e-15); 6.3297 and lambda_e* to the digits they are quoted with (measured 3e-6 and
+    2e-4 relative)."""
     offset = 0.05
     q_d0 = math.pi**2 * GJ / (4 * offset * CHORD * SLOPE * SPAN**2)
-    assert closed_form_divergence(offset, 0.0) == pytest.approx(q_d0, rel=1e-9)
+    assert closed_form_divergence(offset, 0.0) == pytest.approx(q_d0, rel=1e3 * ROOT_TOLERANCE)
     coupling = -100.0
     q_e0 = closed_form_divergence(0.0, coupling)
     assert q_e0 * CHORD * SLOPE * abs(coupling) * SPAN**3 / (EI * GJ - coupling**2) == pytest.approx(6.3297, abs=5e-4)

@@ -193,6 +193,8 @@ def test_conservation_errors_are_recorded_every_iteration(validation_runs) -> No
     three = validation_runs[FOIL3D].history
     assert all(record["idw_force_error"] < 0.01 and record["idw_moment_error"] < 0.02 for record in three)
     one = validation_runs[BEAM].history
+    # Eq. 7-11 conserve the force exactly: round-off of sums over the 5600 sub-faces, which stays far
+    # below 1e-12 (measured 6e-15 with a smooth pressure field, tests/test_coupling_beam.py)
     assert all(record["projection_force_error"] < 1e-12 for record in one)
 
 

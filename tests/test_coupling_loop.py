@@ -11,6 +11,13 @@ The fixed-point map theta -> lambda (alpha + theta) is linear with eigenvalue la
 (Gauss-Seidel) iterations contract at the rate lambda and Aitken's secant step is exact after one pair
 (Küttler & Wall 2008). Beyond q_D Aitken still converges, to the unstable equilibrium (theta* < 0
 for alpha > 0): the loop must flag it.
+
+Round-off (the maps are linear and one-dimensional, so what is exact in exact arithmetic is checked in
+eps): the eigenvalue estimate divides differences of iterates, which near convergence agree to the
+stopping tolerance 0.005, so it loses log10(1 / 0.005) digits: 100 eps / 0.005 (measured 400 eps at
+most); Aitken's secant step amplifies round-off by 1 / |1 - lambda|: 100 eps / |1 - lambda|
+(measured 17 eps at lambda = 0.9); iterates that run away lose no digits in their differences: 100
+eps; closed-form products of a few factors: 16 eps.
 """
 
 from __future__ import annotations
@@ -27,6 +34,7 @@ from coupling.strip import StripTheory
 from coupling.transfer.forces import FaceForces
 from hydrofoil.errors import ConvergenceError
 from hydrofoil.settings import CouplingSettings, Relaxation
+from round_off import EPS
 
 SPAN, CHORD, AXIS_X, OFFSET = 1.375, 0.25, 0.125, 0.05
 STIFFNESS = 40.0  # N m / rad
@@ -103,7 +111,7 @@ def test_gauss_seidel_matches_typical_section_equilibrium(q_ratio: float) -> Non
     )
     assert result.iterations == expected_iterations
     # Power-iteration estimate of the dominant eigenvalue: exactly q / q_D for this linear 1-DOF map.
-    assert result.dominant_eigenvalue == pytest.approx(q_ratio, rel=1e-9)
+    assert result.dominant_eigenvalue == pytest.approx(q_ratio, rel=100 * EPS / 0.005)  # module doc
 
 
 def test_aitken_is_exact_after_one_secant_step() -> None:
@@ -112,10 +120,11 @@ def test_aitken_is_exact_after_one_secant_step() -> None:
     settings = CouplingSettings(relaxation=Relaxation.AITKEN, initial_relaxation=0.5, max_iterations=20)
     result = couple(structure, fluid, settings)
     # x_2 is the fixed point; structural solves 3 and 4 return it and see no change (eps_s = 0).
+    secant = 100 * EPS / (1.0 - 0.9)  # module doc
     assert result.iterations == 4
-    assert result.history[-1].eps_s < 1e-12
-    assert result.state.twist == pytest.approx(_exact_twist(0.9), rel=1e-10)
-    assert result.history[1].relaxation == pytest.approx(1.0 / (1.0 - 0.9), rel=1e-9)  # omega = 1 / (1 - lambda)
+    assert result.history[-1].eps_s < secant
+    assert result.state.twist == pytest.approx(_exact_twist(0.9), rel=secant)
+    assert result.history[1].relaxation == pytest.approx(1.0 / (1.0 - 0.9), rel=secant)  # omega = 1 / (1 - lambda)
 
 
 def test_plain_iterations_beyond_divergence_raise_static_divergence() -> None:
@@ -123,7 +132,7 @@ def test_plain_iterations_beyond_divergence_raise_static_divergence() -> None:
     settings = CouplingSettings(max_iterations=50)
     with pytest.raises(StaticDivergenceError) as caught:
         couple(structure, fluid, settings)
-    assert caught.value.eigenvalue == pytest.approx(1.1, rel=1e-9)
+    assert caught.value.eigenvalue == pytest.approx(1.1, rel=100 * EPS)  # the iterates run away (module doc)
     assert len(caught.value.history) < 10  # detected as the iterates run away, not at the iteration limit
 
 
@@ -137,8 +146,9 @@ def test_aitken_converging_to_the_unstable_equilibrium_is_flagged() -> None:
     # It had converged: to theta* = lambda alpha / (1 - lambda) < 0, the unstable equilibrium.
     assert history[-1]["eps_s"] < 0.005
     tip_z = history[-1]["tip_vector_m"][2]  # tip leading edge, a distance AXIS_X ahead of the axis
-    assert tip_z == pytest.approx(AXIS_X * _exact_twist(1.1), rel=1e-8)
-    assert caught.value.eigenvalue == pytest.approx(1.1, rel=1e-9)
+    secant = 100 * EPS / abs(1.0 - 1.1)  # module doc
+    assert tip_z == pytest.approx(AXIS_X * _exact_twist(1.1), rel=secant)
+    assert caught.value.eigenvalue == pytest.approx(1.1, rel=secant)
 
 
 def test_iteration_limit_raises_convergence_error_with_history() -> None:
@@ -163,9 +173,9 @@ def test_history_records_forces_and_lift_of_each_fluid_solve() -> None:
     structure, fluid = _models(0.5)
     result = couple(structure, fluid, CouplingSettings())
     exact_lift = 0.5 * Q_DIVERGENCE * CHORD * SPAN * LIFT_SLOPE * (math.radians(ALPHA_DEG) + result.state.twist)
-    assert result.history[-1].force_n == pytest.approx(exact_lift, rel=1e-12)
+    assert result.history[-1].force_n == pytest.approx(exact_lift, rel=16 * EPS)  # a product of 6 factors
     assert result.initial_loads.force_magnitude == pytest.approx(
-        0.5 * Q_DIVERGENCE * CHORD * SPAN * LIFT_SLOPE * math.radians(ALPHA_DEG), rel=1e-12
+        0.5 * Q_DIVERGENCE * CHORD * SPAN * LIFT_SLOPE * math.radians(ALPHA_DEG), rel=16 * EPS
     )
     assert result.history[-1].cl == pytest.approx(LIFT_SLOPE * (math.radians(ALPHA_DEG) + result.state.twist))
     assert set(result.time_s) == {"initial_fluid", "structure", "deform", "fluid", "total"}
@@ -176,7 +186,9 @@ def test_history_records_forces_and_lift_of_each_fluid_solve() -> None:
 def test_dominant_eigenvalue_of_a_multimode_linear_map(relaxation: Relaxation, spectral_radius: float) -> None:
     """Ritz estimate from the secant pairs of a 12-mode linear map x -> J x + b (non-normal J).
 
-    The spectrum mimics a cantilever's torsion modes, lambda_n = lambda_1 / (2n - 1)^2.
+    The spectrum mimics a cantilever's torsion modes, lambda_n = lambda_1 / (2n - 1)^2. Tolerance 2e-3:
+    eleven secant pairs of a non-normal map do not resolve the dominant mode exactly (measured 1.2e-3
+    at spectral radius 0.6 with plain iterations, below 1.4e-4 otherwise; the iteration is seeded).
     """
     rng = np.random.default_rng(3)
     n = 12

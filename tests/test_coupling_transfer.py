@@ -4,7 +4,8 @@ References and tolerances
 -------------------------
 * RBF with a linear polynomial reproduces every affine field exactly (Beckert & Wendland 2001), and a
   rigid motion, however large the rotation, is affine: the error is round-off (1e-10 allows for the
-  conditioning of the local systems, whose own round-off is about 1e-15).
+  conditioning of the local systems, whose own round-off is about 1e-15: measured 3e-15 for the
+  thin-plate spline, 1.1e-14 for Wendland C2, 2e-15 for the global interpolants).
 * The local thin-plate-spline weights are the same interpolant as SciPy's ``RBFInterpolator(neighbors=k,
   kernel="thin_plate_spline", degree=1)`` (the reference implementation); they agree to round-off.
 * Wendland C2: phi(r) = (1 - r/R)^4 (4 r/R + 1) (Wendland 1995; preCICE BasisFunctions.hpp).
@@ -13,7 +14,10 @@ References and tolerances
   the moment within 2 % (the IDW smoothing error).
 * Cut faces tile their parent with shared straight edges, so their vector areas sum to the parent's
   exactly (round-off), on the undeformed and on any deformed mesh; for planar faces under a uniform
-  pressure the moments also agree exactly (both are -p c x A with c the area centroid).
+  pressure the moments also agree exactly (both are -p c x A with c the area centroid). Round-off:
+  a sub-face's area vector sums the cross products of up to 8 corners, some of them new intersection
+  points, and a parent has up to 3 sub-faces: 256 eps of the largest area (measured 26 eps); sums of
+  n loads to n eps of their magnitudes.
 """
 
 from __future__ import annotations
@@ -30,6 +34,7 @@ from coupling.transfer.idw import InverseDistanceWeighting, pressure_conservatio
 from coupling.transfer.rbf import RadialBasisTransfer, ThinPlateSpline, WendlandC2
 from foil_meshes import foil_surface, smooth_pressure
 from hydrofoil.errors import InputError
+from round_off import EPS
 
 SPAN, CHORD = 1.375, 0.25
 
@@ -80,18 +85,31 @@ def test_rbf_weights_match_scipy_rbfinterpolator(skin_and_panels) -> None:
     small_values = values[: len(small_skin)]
     global_ = RadialBasisTransfer(ThinPlateSpline(), neighbours=None).prepared(small_skin, panels).apply(small_values)
     reference = RBFInterpolator(small_skin, small_values, kernel="thin_plate_spline", degree=1)(panels)
-    # The global system over 533 donors has a condition number near 1e7: round-off grows accordingly.
-    assert np.abs(global_ - reference).max() <= 1e-8 * np.abs(reference).max()
+    # The global system over 520 donors is ill-conditioned (2-norm condition 6e7 before the polynomial
+    # is scaled, which both codes do): each solve may err by 100 cond eps (1e-6; measured 3e-10).
+    system = _interpolation_system(small_skin, ThinPlateSpline())
+    assert np.abs(global_ - reference).max() <= 100 * EPS * np.linalg.cond(system) * np.abs(reference).max()
+
+
+def _interpolation_system(donors: np.ndarray, kernel) -> np.ndarray:
+    """The RBF interpolation matrix [[Phi, P], [P', 0]] with the linear polynomial P = [1, x, y, z]."""
+    distances = np.linalg.norm(donors[:, None] - donors[None], axis=-1)
+    phi = kernel(distances.ravel()).reshape(distances.shape)
+    polynomial = np.column_stack([np.ones(len(donors)), donors])
+    return np.block([[phi, polynomial], [polynomial.T, np.zeros((4, 4))]])
 
 
 def test_wendland_c2_kernel() -> None:
     kernel = WendlandC2(support_radius=2.0)
     r = np.array([0.0, 1.0, 2.0, 3.0])
     assert kernel(r) == pytest.approx([1.0, 0.5**4 * 3.0, 0.0, 0.0])
-    # C2 at the support: value and first derivative vanish (finite differences).
-    h = 1e-4
-    assert abs(kernel(np.array([2.0 - h]))[0]) < 1e-14
-    assert abs(kernel(np.array([2.0 - h]))[0] - kernel(np.array([2.0 - 2 * h]))[0]) / h < 1e-10
+    # C2 at the support: value and first derivative vanish (finite differences): phi(R - h) =
+    # (h/R)^4 (5 - 4 h/R) lies between 0 and 5 (h/R)^4, so the difference quotient over h is at most
+    # 5 (2h/R)^4 / h = 4e-15, where a kernel that is only C0 or C1 at R would give O(1) or O(h).
+    h, support = 1e-4, 2.0
+    assert abs(kernel(np.array([support - h]))[0]) <= 5 * (h / support) ** 4
+    difference = kernel(np.array([support - h]))[0] - kernel(np.array([support - 2 * h]))[0]
+    assert abs(difference) / h <= 5 * (2 * h / support) ** 4 / h
 
 
 def test_rbf_rejects_coincident_donors_and_flat_global_clouds() -> None:
@@ -106,8 +124,9 @@ def test_rbf_rejects_coincident_donors_and_flat_global_clouds() -> None:
 def test_idw_reproduces_constants_and_coincident_points(skin_and_panels) -> None:
     skin, panels = skin_and_panels
     transfer = InverseDistanceWeighting(neighbours=4, power=2.0).prepared(panels, skin)
-    assert np.allclose(transfer.row_sums(), 1.0, atol=1e-14)
-    assert np.allclose(transfer.apply(np.full(len(panels), 42.0)), 42.0, atol=1e-12)
+    # normalised weights of 4 donors: their sum rounds a few times (16 eps)
+    assert np.allclose(transfer.row_sums(), 1.0, rtol=0, atol=16 * EPS)
+    assert np.allclose(transfer.apply(np.full(len(panels), 42.0)), 42.0, rtol=0, atol=16 * EPS * 42.0)
     values = np.arange(len(panels), dtype=float)
     assert np.array_equal(InverseDistanceWeighting().prepared(panels, panels[:7]).apply(values), values[:7])
 
@@ -123,7 +142,9 @@ def test_idw_same_side_donors_near_the_trailing_edge() -> None:
     skin_side = transfer.apply(side)
     # Around the nose the pressure is continuous from one side to the other; the trap is the thin aft part.
     facing = skin_centers[:, 0] > 0.5 * CHORD
-    assert np.all(skin_side[facing] * np.sign(skin_areas[facing, 2]) > 1.0 - 1e-12)
+    assert np.all(
+        skin_side[facing] * np.sign(skin_areas[facing, 2]) > 1.0 - 64 * EPS
+    )  # 1 to a weighted mean's round-off
 
 
 def test_idw_conserves_force_and_moment_of_a_smooth_field() -> None:
@@ -156,15 +177,16 @@ def test_cut_faces_tile_their_parents_on_undeformed_and_deformed_meshes() -> Non
         _, areas = subdivision.geometry(mesh)
         summed = np.zeros_like(parent_areas)
         np.add.at(summed, subdivision.parents, areas)
-        assert np.abs(summed - parent_areas).max() <= 1e-13 * np.abs(parent_areas).max()
+        assert np.abs(summed - parent_areas).max() <= 256 * EPS * np.abs(parent_areas).max()  # module doc
     # Every sub-face lies in the slab its index names.
     corners = subdivision.corners(vertices)
     y = np.where(subdivision.polygons >= 0, corners[subdivision.polygons][..., 1], np.nan)
     low, high = np.nanmin(y, axis=1), np.nanmax(y, axis=1)
     slab = subdivision.slabs
     inner = (slab >= 1) & (slab <= 40)
-    assert np.all(low[inner] >= nodes_y[slab[inner] - 1] - 1e-12)
-    assert np.all(high[inner] <= nodes_y[slab[inner]] + 1e-12)
+    on_plane = 4 * EPS * SPAN  # an intersection point lies on its plane to a few roundings (measured 1 eps)
+    assert np.all(low[inner] >= nodes_y[slab[inner] - 1] - on_plane)
+    assert np.all(high[inner] <= nodes_y[slab[inner]] + on_plane)
     # The 24 panel stations are not on the 41 node planes except at the ends and the middle ones they share.
     assert subdivision.n_subfaces > len(faces)
 
@@ -201,8 +223,12 @@ def test_subface_forces_conserve_force_and_moment_of_planar_faces() -> None:
     )
     point_forces = forces.point_forces(loads)
     origin = np.array([0.0, 0.0, 0.0])
-    assert np.allclose(point_forces.total_force, loads.total_force, rtol=1e-13, atol=0.0)
-    assert np.allclose(point_forces.moment(origin), loads.moment(origin), rtol=1e-13, atol=1e-13)
+    # sums over the faces: n eps of the magnitudes of the terms (measured 1 eps)
+    sums = len(faces) * EPS
+    force_terms = np.abs(loads.forces).sum(axis=0).max()
+    moment_terms = np.abs(np.cross(centers - origin, loads.forces)).sum(axis=0).max()
+    assert np.allclose(point_forces.total_force, loads.total_force, rtol=0, atol=sums * force_terms)
+    assert np.allclose(point_forces.moment(origin), loads.moment(origin), rtol=0, atol=sums * moment_terms)
 
 
 def test_foil_surface_faces_point_outward() -> None:
