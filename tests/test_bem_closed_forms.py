@@ -18,6 +18,7 @@ import pytest
 
 from bem import FlowProblem, solve, sphere_mesh, spheroid_mesh
 from hydrofoil import FlowCondition
+from round_off import EPS
 
 
 def _lamb_coefficients(aspect_ratio: float) -> tuple[float, float]:
@@ -53,8 +54,10 @@ def test_sphere_pressure_coefficient_matches_potential_flow():
     assert np.max(np.abs(result.pressure_coefficient - exact_cp)) < 0.01
     # The doublet strength is the surface potential U a cos(theta) / 2 (error O(h^2): 8e-4 of U a / 2).
     assert np.max(np.abs(result.doublet - 0.5 * 2.0 * np.cos(theta))) < 2e-3
-    # d'Alembert: no net force in steady potential flow (pressure integration to round-off).
-    assert np.max(np.abs(result.force)) < 1e-6 * result.problem.dynamic_pressure * math.pi
+    # d'Alembert: no net force in steady potential flow. The symmetric mesh makes it zero to round-off:
+    # the panel forces cancel, to n eps of their magnitudes (measured 69 eps of them, n = 1944).
+    magnitudes = np.abs(result.panel_forces).sum(axis=0).max()
+    assert np.max(np.abs(result.force)) < len(result.panel_forces) * EPS * magnitudes
 
 
 @pytest.mark.parametrize("direction", ["axial", "cross"])

@@ -19,6 +19,7 @@ import pytest
 from bem import FlowSolver, foil_mesh, problem_from_case
 from bem.results import induced_drag, kutta_joukowski_force
 from hydrofoil import FlowCondition, FreeSurfaceModel, KuttaCondition, load_case
+from round_off import EPS
 
 
 @pytest.fixture(scope="module")
@@ -47,7 +48,11 @@ def test_lift_slope_of_the_aspect_ratio_5_5_foil(default_foil_results):
 
 
 def test_symmetric_foil_at_zero_incidence_has_no_lift(default_foil_results):
-    """NACA0015 at alpha = 0 in infinite fluid: CL = 0 to 1e-8 (it needs a closed sharp TE)."""
+    """NACA0015 at alpha = 0 in infinite fluid: CL = 0 to 1e-8 (it needs a closed sharp TE).
+
+    Zero by symmetry, so what is left is the round-off of the dense LU solve of the panel equations
+    (1-norm condition 3e4 on this mesh: 100 cond eps = 7e-10; measured CL 1.3e-14 and wake doublets
+    1.8e-14 of U c); 1e-8 is above that bound and far below the lift of an asymmetric trailing edge."""
     result = default_foil_results[0.0]
     assert abs(result.cl) < 1e-8
     assert abs(result.cl_wake) < 1e-8
@@ -58,11 +63,15 @@ def test_pressure_and_wake_circulation_lift_agree(default_foil_results):
     """Pressure-integrated and Kutta-Joukowski lift within 2 % (1.3 % in an independent Morino code)."""
     result = default_foil_results[4.0]
     assert result.cl_wake == pytest.approx(result.cl, rel=0.02)
-    # Force bookkeeping: the sum of -p n A, and the moment about a point from the stored reference.
-    assert np.allclose(result.force, result.panel_forces.sum(axis=0))
+    # Force bookkeeping: the sum of -p n A, and the moment about a point from the stored reference
+    # (sums of the n panel forces and moments: n eps of their magnitudes).
+    sums = len(result.panel_forces) * EPS
+    force_terms = np.abs(result.panel_forces).sum(axis=0).max()
+    assert np.allclose(result.force, result.panel_forces.sum(axis=0), rtol=0, atol=sums * force_terms)
     other = np.array([0.1, 0.2, -0.3])
     shift = np.cross(result.problem.moment_reference - other, result.force)
-    assert np.allclose(result.moment_about(other), result.moment + shift, rtol=1e-10, atol=1e-10)
+    arms = np.abs(result.body.centres - other).max()
+    assert np.allclose(result.moment_about(other), result.moment + shift, rtol=0, atol=sums * force_terms * arms)
     assert result.dynamic_pressure == pytest.approx(result.problem.dynamic_pressure * result.pressure_coefficient)
 
 

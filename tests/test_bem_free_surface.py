@@ -21,6 +21,7 @@ import pytest
 
 from bem import FlowProblem, FlowSolver, FreeSurfaceGrid, free_surface_influence, problem_from_case, spheroid_mesh
 from hydrofoil import FlowCondition, FreeSurfaceModel, KernelBackend, load_case
+from round_off import EPS
 
 
 @pytest.fixture(scope="module")
@@ -127,7 +128,9 @@ def test_submerged_spheroid_wave_resistance():
     Tolerance: Rankine panels with the upstream difference damp the waves (4 % amplitude per wavelength
     at 30 panels per wavelength, in 1D) and the grid is truncated 2 lengths downstream and
     1.5 to the side: measured -13 % here, -8 % on a grid twice as large. Potential flow has no drag in
-    infinite fluid (checked to 1e-12).
+    infinite fluid: the fore-aft symmetric body's panel forces cancel, to n eps of their magnitudes
+    each carrying the relative round-off of the well-conditioned panel solve, 100 eps (4e-14 q m^2;
+    measured 1.7e-16).
     """
     length = 1.0
     body = spheroid_mesh(0.5 * length, length / 12, n_axial=30, n_around=16).translated([0.0, 0.0, -length / 8])
@@ -145,21 +148,24 @@ def test_submerged_spheroid_wave_resistance():
     wave_resistance = result.force[0] / (0.5 * problem.water.density * speed**2 * length**2)
     assert wave_resistance == pytest.approx(5.96e-3, rel=0.15)
     infinite = FlowSolver(problem.replaced(free_surface=FreeSurfaceModel.NONE, free_surface_grid=None)).solve()
-    assert abs(infinite.force[0]) < 1e-12 * problem.dynamic_pressure
+    magnitudes = np.abs(infinite.panel_forces[:, 0]).sum()
+    assert abs(infinite.force[0]) < 100 * len(infinite.panel_forces) * EPS * magnitudes
 
 
 def test_free_surface_source_product_by_fft_equals_the_dense_matrix():
     """On a uniform grid S @ sigma is a 2D convolution with the offset table: the FFT product equals the
-    dense matrix to 1e-13 of its largest value (round-off of the transforms, about 1e-15 measured), for
-    one and for several vectors. A stretched grid has no table and multiplies by the matrix itself."""
+    dense matrix to the round-off of the transforms, of order log2(N) eps of the magnitudes |S| |sigma|
+    (Higham 2002, §24.1): 16 log2(N) eps (measured 0.8 eps), for one and for several vectors. A
+    stretched grid has no table and multiplies by the matrix itself."""
     grid = FreeSurfaceGrid(np.linspace(-0.6, 2.0, 53), np.linspace(-0.7, 2.1, 15))
     influence = free_surface_influence(grid, KernelBackend.NUMBA, 3.0)
     assert influence.offset_table is not None
     values = np.random.default_rng(3).normal(size=(grid.mesh.n_panels, 3))
     dense = influence.source_potential @ values
-    scale = np.max(np.abs(dense))
-    assert np.max(np.abs(influence.source_product(values) - dense)) < 1e-13 * scale
-    assert np.max(np.abs(influence.source_product(values[:, 0]) - dense[:, 0])) < 1e-13 * scale
+    magnitudes = np.abs(influence.source_potential) @ np.abs(values)
+    round_off = 16 * np.log2(grid.mesh.n_panels) * EPS * magnitudes.max()
+    assert np.max(np.abs(influence.source_product(values) - dense)) < round_off
+    assert np.max(np.abs(influence.source_product(values[:, 0]) - dense[:, 0])) < round_off
     stretched = FreeSurfaceGrid(np.linspace(-0.6, 2.0, 53) ** 3 / 4.0, np.linspace(-0.7, 2.1, 15))
     other = free_surface_influence(stretched, KernelBackend.NUMBA, 3.0)
     assert other.offset_table is None

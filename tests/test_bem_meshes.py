@@ -26,6 +26,7 @@ from bem import (
     wake_mesh,
 )
 from hydrofoil import FlowCondition, FreeSurfaceModel, InputError, load_case
+from round_off import EPS
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +49,10 @@ def test_foil_mesh_is_closed_with_a_sharp_trailing_edge(case):
         assert set(edge.vertices[k : k + 2]) <= set(upper[k]) & set(lower[k])
     assert np.all(mesh.normals[edge.upper_panels, 2] > 0) and np.all(mesh.normals[edge.lower_panels, 2] < 0)
     caps = mesh.normals[2400:]
-    assert np.allclose(caps[:50], [0, -1, 0]) and np.allclose(caps[50:], [0, 1, 0])
+    unit = 16 * EPS  # unit normals: a cross product and a normalisation
+    assert np.allclose(caps[:50], [0, -1, 0], rtol=0, atol=unit) and np.allclose(
+        caps[50:], [0, 1, 0], rtol=0, atol=unit
+    )
 
 
 def test_foil_mesh_chordwise_cosine_and_spanwise_tip_refinement(case):
@@ -68,7 +72,7 @@ def test_flow_frame_mesh_has_angle_and_depth(case):
     mesh = foil_mesh(case, condition, chordwise_panels=20, spanwise_panels=4)
     leading = mesh.vertices[10]  # the leading-edge vertex of the root section (index n_side)
     trailing = mesh.vertices[0]
-    assert 0.5 * (leading[2] + trailing[2]) == pytest.approx(-0.5, abs=1e-12)
+    assert 0.5 * (leading[2] + trailing[2]) == pytest.approx(-0.5, abs=16 * EPS)  # a rotation and a shift
     assert np.degrees(np.arctan2(leading[2] - trailing[2], trailing[0] - leading[0])) == pytest.approx(4.0)
 
 
@@ -85,8 +89,8 @@ def test_wake_strips_start_at_the_trailing_edge_with_upward_normals(case):
     mesh = foil_mesh(case, FlowCondition(0.8, 4.0, 0.5), chordwise_panels=20, spanwise_panels=4)
     wake = wake_mesh(mesh, length=5.0, panels=3)
     assert wake.n_panels == 12
-    assert np.allclose(wake.vertices[:5], mesh.vertices[mesh.trailing_edge.vertices])
-    assert np.allclose(wake.normals, [0.0, 0.0, 1.0])
+    assert np.array_equal(wake.vertices[:5], mesh.vertices[mesh.trailing_edge.vertices])
+    assert np.allclose(wake.normals, [0.0, 0.0, 1.0], rtol=0, atol=16 * EPS)  # unit normals
     assert wake.vertices[:, 0].max() == pytest.approx(mesh.vertices[0, 0] + 5.0)
 
 

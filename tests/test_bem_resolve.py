@@ -14,6 +14,7 @@ import pytest
 
 from bem import FlowProblem, FlowSolver, bent_and_twisted_vertices, problem_from_case, sphere_mesh
 from hydrofoil import FlowCondition, FreeSurfaceModel, KernelBackend, KuttaCondition, load_case
+from round_off import EPS
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +29,11 @@ def neumann_kelvin_problem():
 
 @pytest.mark.parametrize("tip_fraction, twist_deg", [(0.01, 0.3), (0.03, 1.0)])
 def test_resolve_after_deformation_equals_a_fresh_solve(neumann_kelvin_problem, tip_fraction, twist_deg):
-    """Tip bent by 1 % / 3 % of the span and twisted 0.3 / 1 deg: CL to 1e-6, pressures to 1e-5."""
+    """Tip bent by 1 % / 3 % of the span and twisted 0.3 / 1 deg: CL and pressures to 10 kutta_tolerance.
+
+    The re-solve (GMRES to 1e-8) and the fresh solve (LU) both stop their Kutta iterations once the
+    trailing-edge pressure jump is below kutta_tolerance (1e-6), so their results differ by a fraction
+    of it (measured 5e-10 on CL, 1e-9 of the largest pressure here; 4e-7 in the next test)."""
     problem = neumann_kelvin_problem
     solver = FlowSolver(problem)
     first = solver.solve()
@@ -37,12 +42,14 @@ def test_resolve_after_deformation_equals_a_fresh_solve(neumann_kelvin_problem, 
     again = solver.solve(vertices)
     assert not again.info.factorised and again.info.gmres_iterations > 0
     fresh = FlowSolver(problem.deformed(vertices)).solve()
-    assert again.cl == pytest.approx(fresh.cl, rel=1e-6)
+    iterations = 10 * problem.settings.kutta_tolerance
+    assert again.cl == pytest.approx(fresh.cl, rel=iterations)
     assert again.cl != pytest.approx(first.cl, rel=1e-3)  # the deformation matters
     scale = np.max(np.abs(fresh.dynamic_pressure))
-    assert np.max(np.abs(again.dynamic_pressure - fresh.dynamic_pressure)) < 1e-5 * scale
+    assert np.max(np.abs(again.dynamic_pressure - fresh.dynamic_pressure)) < iterations * scale
     assert np.max(np.abs(again.trailing_edge_pressure_jump)) < problem.settings.kutta_tolerance
-    assert np.allclose(again.body.centres, fresh.body.centres)
+    # the same deformation of the same mesh: the same geometry, to a few roundings
+    assert np.allclose(again.body.centres, fresh.body.centres, rtol=0, atol=4 * EPS * np.abs(fresh.body.centres).max())
     # Results are immutable records.
     with pytest.raises(ValueError):
         again.dynamic_pressure[0] = 0.0
@@ -58,9 +65,11 @@ def test_resolve_after_deformation_equals_a_fresh_solve(neumann_kelvin_problem, 
 )
 def test_successive_resolves_equal_fresh_solves(neumann_kelvin_problem, model, kutta):
     """Two FSI iterations in a row (the second starts from the first's state and re-uses its buffers)
-    equal cold solves of the same deformed meshes: CL to 1e-6, pressures and elevation to 1e-5 of their
-    largest value. Also with phi = 0 imposed on the panels, whose rows carry a potential term, and with
-    the linear Kutta condition (no Kutta rows in the Krylov solve)."""
+    equal cold solves of the same deformed meshes: CL, pressures and elevation to 10 kutta_tolerance
+    of their largest value (both stop at the Kutta tolerance; measured 4e-7 on CL and 3.6e-7 on the
+    pressures with phi = 0 on the panels, 3e-9 otherwise). Also with phi = 0 imposed on the panels,
+    whose rows carry a potential term, and with the linear Kutta condition (no Kutta rows in the
+    Krylov solve)."""
     settings = dataclasses.replace(neumann_kelvin_problem.settings, kutta=kutta)
     problem = neumann_kelvin_problem.replaced(free_surface=model, settings=settings)
     solver = FlowSolver(problem)
@@ -70,17 +79,21 @@ def test_successive_resolves_equal_fresh_solves(neumann_kelvin_problem, model, k
         again = solver.solve(vertices)
         assert not again.info.factorised
         fresh = FlowSolver(problem.deformed(vertices)).solve()
-        assert again.cl == pytest.approx(fresh.cl, rel=1e-6)
+        iterations = 10 * problem.settings.kutta_tolerance
+        assert again.cl == pytest.approx(fresh.cl, rel=iterations)
         # (With phi = 0 on the panels the elevation is zero to round-off: only the pressures compare.)
         names = ["dynamic_pressure"] + (["free_surface_elevation"] if model is FreeSurfaceModel.NEUMANN_KELVIN else [])
         for name in names:
             mine, theirs = getattr(again, name), getattr(fresh, name)
-            assert np.max(np.abs(mine - theirs)) < 1e-5 * np.max(np.abs(theirs))
+            assert np.max(np.abs(mine - theirs)) < iterations * np.max(np.abs(theirs))
 
 
 def test_numpy_backend_resolves_like_numba():
     """A Neumann-Kelvin re-solve with the numpy reference kernels (free-surface rows composed of the
-    reference potential, velocity and sparse upstream operator) equals the compiled path to 1e-9."""
+    reference potential, velocity and sparse upstream operator) equals the compiled path to 1e-9: the
+    kernels agree to 1e-11 of the largest influence (tests/test_bem_kernels.py), and both paths take
+    the same iterations, which carry that through the panel matrix (condition of order 1e4): measured
+    9e-13 on CL and 2e-12 of the largest pressure."""
     case = load_case()
     case = case.replaced(
         bem=dataclasses.replace(case.bem, chordwise_panels=12, spanwise_panels=3),
@@ -110,6 +123,8 @@ def test_resolve_refactorises_when_gmres_is_not_allowed_to_converge(neumann_kelv
     vertices = bent_and_twisted_vertices(problem, 0.03, 1.0)
     again = solver.solve(vertices)
     assert again.info.factorised
+    # both solve directly with a factorisation of the same matrix: they differ by the round-off of the
+    # LU (multithreaded BLAS: cond eps, cond of order 1e4) carried through the Kutta iterations
     assert again.cl == pytest.approx(FlowSolver(problem.deformed(vertices)).solve().cl, rel=1e-9)
 
 
@@ -119,11 +134,14 @@ def test_image_model_resolve(neumann_kelvin_problem):
     solver = FlowSolver(problem)
     solver.solve()
     vertices = bent_and_twisted_vertices(problem, 0.02, 0.5)
-    assert solver.solve(vertices).cl == pytest.approx(FlowSolver(problem.deformed(vertices)).solve().cl, rel=1e-6)
+    fresh = FlowSolver(problem.deformed(vertices)).solve().cl
+    assert solver.solve(vertices).cl == pytest.approx(fresh, rel=10 * problem.settings.kutta_tolerance)  # measured 3e-9
 
 
 def test_numpy_backend_solves_like_numba():
-    """The whole solve with the numpy reference kernels equals the compiled one (small sphere)."""
+    """The whole solve with the numpy reference kernels equals the compiled one (small sphere): the
+    kernels' 1e-11 agreement (tests/test_bem_kernels.py) through a well-conditioned closed-body system
+    (measured 4e-15 of the largest pressure coefficient)."""
     mesh = sphere_mesh(1.0, 5)
     condition = FlowCondition(1.0, 0.0, 10.0)
     fast = FlowSolver(FlowProblem(mesh, condition)).solve()
