@@ -152,7 +152,7 @@ def test_ctrl_c_of_the_client_keeps_the_tables_true_and_no_partial_file(tmp_path
             os.killpg(driver.pid, signal.SIGKILL)
             driver.wait(timeout=10)
         driver.stderr.close()
-    stored = {path.stem for path in (out / "cases").glob("*.json") if read_record(path)["status"] == "done"}
+    stored = {Path(name).stem for name in _records(out) if read_record(out / "cases" / name)["status"] == "done"}
     manifest = json.loads((out / "sweep.json").read_text())
     status = {entry["name"]: entry["status"] for entry in manifest["cases"]}
     assert {name for name, state in status.items() if state == "done"} == stored

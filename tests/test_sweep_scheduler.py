@@ -36,7 +36,11 @@ def _free_port() -> int:
 
 @pytest.fixture(scope="module")
 def scheduler(tmp_path_factory) -> Iterator[tuple[str, int]]:
-    """A scheduler and one single-threaded worker in their own process groups; killed at the end."""
+    """A scheduler and one single-threaded worker in their own process groups; killed at the end.
+
+    The fixture waits until the worker has joined the scheduler (an event), so that the tests do not
+    depend on how fast the two processes start on a loaded machine (the command itself waits only
+    its 30 s connection timeout); the 300 s deadline only guards against a hang."""
     folder = tmp_path_factory.mktemp("cluster")
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
@@ -53,6 +57,10 @@ def scheduler(tmp_path_factory) -> Iterator[tuple[str, int]]:
             processes.append(
                 subprocess.Popen(command, env=environment, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
             )
+        from dask.distributed import Client
+
+        with Client(address, timeout=300) as client:  # retries until the scheduler listens
+            client.wait_for_workers(1, timeout=300)
         yield address, processes[1].pid
     finally:
         for process in reversed(processes):
