@@ -2,15 +2,17 @@
 
 gmsh's Python wrapper (interruptible=True, its default) sets SIGINT to the default action for good, and
 the gmsh library installs its own SIGTERM handler, which exits at once: after a mesh, Ctrl-C and
-SIGTERM would kill the process with no clean-up. These tests send the signals to this process and
-check that Python's handlers run.
+SIGTERM would kill the process with no clean-up. These tests raise the signals in this process's main
+thread and check that Python's handlers run.
+
+`signal.raise_signal` delivers the signal to the calling (main) thread before it returns, so Python's
+handler runs at the next bytecode, and a C handler that exits ends the process at once: the outcome
+does not depend on timing (a signal sent with os.kill may land on one of gmsh's threads and wait).
 """
 
 from __future__ import annotations
 
-import os
 import signal
-import time
 
 import pytest
 
@@ -37,8 +39,7 @@ def test_handlers():
 
 def _python_handles(number: int) -> bool:
     try:
-        os.kill(os.getpid(), number)
-        time.sleep(0.2)  # a C handler that exits would have ended the process by now
+        signal.raise_signal(number)
     except _Caught:
         return True
     return False
