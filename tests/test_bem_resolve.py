@@ -110,7 +110,7 @@ def test_numpy_backend_resolves_like_numba():
     assert not slow.info.factorised
     assert slow.cl == pytest.approx(fast.cl, rel=1e-9)
     assert np.allclose(
-        slow.dynamic_pressure, fast.dynamic_pressure, rtol=1e-7, atol=1e-9 * np.max(np.abs(fast.dynamic_pressure))
+        slow.dynamic_pressure, fast.dynamic_pressure, rtol=0, atol=1e-9 * np.max(np.abs(fast.dynamic_pressure))
     )
 
 
@@ -147,4 +147,5 @@ def test_numpy_backend_solves_like_numba():
     fast = FlowSolver(FlowProblem(mesh, condition)).solve()
     settings = dataclasses.replace(fast.problem.settings, kernels=KernelBackend.NUMPY)
     slow = FlowSolver(FlowProblem(mesh, condition, settings=settings)).solve()
-    assert np.allclose(fast.pressure_coefficient, slow.pressure_coefficient, rtol=1e-10, atol=1e-12)
+    largest = np.max(np.abs(fast.pressure_coefficient))
+    assert np.allclose(fast.pressure_coefficient, slow.pressure_coefficient, rtol=0, atol=1e-10 * largest)

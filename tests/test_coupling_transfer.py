@@ -7,7 +7,8 @@ References and tolerances
   conditioning of the local systems, whose own round-off is about 1e-15: measured 3e-15 for the
   thin-plate spline, 1.1e-14 for Wendland C2, 2e-15 for the global interpolants).
 * The local thin-plate-spline weights are the same interpolant as SciPy's ``RBFInterpolator(neighbors=k,
-  kernel="thin_plate_spline", degree=1)`` (the reference implementation); they agree to round-off.
+  kernel="thin_plate_spline", degree=1)`` (the reference implementation); they agree to round-off
+  (1e-10 for the local systems' conditioning, as above; measured 2e-14).
 * Wendland C2: phi(r) = (1 - r/R)^4 (4 r/R + 1) (Wendland 1995; preCICE BasisFunctions.hpp).
 * IDW (Shepard 1968) reproduces constants exactly; for a smooth field carried from panels of the seed
   paper's BEM resolution (100 x 24) to a finer skin, the test asks for the total force within 1 % and

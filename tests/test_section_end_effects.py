@@ -80,7 +80,9 @@ def test_warping_free_section_has_no_restraint_under_moments() -> None:
     """A solid circle of a material with nu = 0 does not warp under torque (Saint-Venant) nor deform
     in its plane under bending or tension (plane sections stay plane and undistorted): holding the
     root section then changes nothing, so the moment and axial-force columns vanish (to 1e-6 of the
-    rotation a moment causes over one radius). Only the shear forces warp the section."""
+    rotation a moment causes over one radius: the round-off of the prism solve, measured 5e-18, lies
+    far below, a held warping of the moments would be of order 1). Only the shear forces warp the
+    section."""
     radius = 0.05
     material = isotropic_material("nu-free", 7.0e10, 0.0, 2700.0)
     mesh = mesh_section(
