@@ -113,11 +113,11 @@ class HeadlessViewer:
     timeout_s
         How long to wait for a file to load, s.
     settle_s
-        Time given to the viewer after loading, before its logs and views are read (it builds its
-        tables and paints a frame meanwhile), s.
+        Extra time after the first painted frame, for a screenshot whose views show all their data
+        (0 for a check of the logs only; the first frame is the event waited for), s.
     """
 
-    def __init__(self, port: int | None = None, *, timeout_s: float = 60.0, settle_s: float = 2.0) -> None:
+    def __init__(self, port: int | None = None, *, timeout_s: float = 60.0, settle_s: float = 0.0) -> None:
         self.port = port or _free_port()
         self.timeout_s = timeout_s
         self.settle_s = settle_s
@@ -152,10 +152,18 @@ class HeadlessViewer:
         deadline = time.monotonic() + self.timeout_s
         while self._client.get_state().loading and time.monotonic() < deadline:
             time.sleep(0.2)
-        time.sleep(self.settle_s)
-        if screenshot is not None:
-            Path(screenshot).parent.mkdir(parents=True, exist_ok=True)
-            self._client.save_screenshot(str(Path(screenshot).resolve()))
+        # A painted frame is the event to wait for: the viewer has then built its tables (where a bad
+        # schema fails) and laid the views out. save_screenshot blocks until the frame is painted.
+        target = Path(screenshot) if screenshot is not None else Path(tempfile.mkdtemp()) / "frame.png"
+        target.parent.mkdir(parents=True, exist_ok=True)
+        self._client.save_screenshot(str(target.resolve()))
+        if self.settle_s:
+            time.sleep(self.settle_s)  # only for the picture: the views' data streams in after the layout
+            if screenshot is not None:
+                self._client.save_screenshot(str(target.resolve()))
+        if screenshot is None:
+            target.unlink(missing_ok=True)
+            target.parent.rmdir()
         state = self._client.get_state()
         logs = self._client.get_logs(after_sequence=self._last_log if self._last_log >= 0 else None)
         self._last_log = max((entry.sequence for entry in logs), default=self._last_log)
