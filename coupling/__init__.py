@@ -16,6 +16,7 @@ from coupling.fsi import FsiResult, bend_twist_ratio, loads_at_rest, run_fsi
 from coupling.interfaces import (
     FluidLoads,
     FluidModel,
+    HydrofoilStructure,
     StationResponse,
     StructuralModel,
     StructuralModelKind,
@@ -33,6 +34,7 @@ __all__ = [
     "FluidModel",
     "Foil3dStructure",
     "FsiResult",
+    "HydrofoilStructure",
     "IterationRecord",
     "PanelMethodFluid",
     "RbfKernelKind",

@@ -14,7 +14,7 @@ For one flow condition (seed paper §3.4 and §4.1):
    state; tip motion; C_L; forces; iterations; timings; settings.
 
 `run_fsi` takes a prepared structure (`coupling.adapters`: the beam or the 3D foil with their
-transfers, of any `StructuralModel`) and a prepared fluid model; the application builds them from a
+transfers, any `HydrofoilStructure`) and a prepared fluid model; the application builds them from a
 case and its settings (`foilfsi.runs`). `bend_twist_ratio` is the slope of the relative twist over the
 relative vertical displacement at the station (deg/m, paper Table 4).
 """
@@ -33,8 +33,8 @@ from coupling.interfaces import (
     FloatArray,
     FluidLoads,
     FluidModel,
+    HydrofoilStructure,
     StationResponse,
-    StructuralModel,
     StructuralModelKind,
 )
 from coupling.loop import CouplingResult, IterationRecord, couple
@@ -207,7 +207,7 @@ def _settings_record(settings: CouplingSettings) -> dict[str, Any]:
 
 def run_fsi(
     case: Case,
-    structure: StructuralModel,
+    structure: HydrofoilStructure,
     fluid: FluidModel,
     settings: CouplingSettings,
     *,

@@ -30,6 +30,7 @@ __all__ = [
     "FloatArray",
     "FluidLoads",
     "FluidModel",
+    "HydrofoilStructure",
     "StationResponse",
     "StructuralModel",
     "StructuralModelKind",
@@ -174,11 +175,33 @@ class StructuralModelKind(enum.Enum):
 
 @runtime_checkable
 class StructuralModel(Protocol):
-    """A structural model prepared for coupling (1D beam or 3D foil, with its transfers).
+    """A structural model prepared for coupling (1D beam or 3D foil, with its transfers): what the loop needs.
 
     Implementations always solve on the **undeformed** structure (paper §3.4: each structural
     computation begins from the undeformed mesh) and carry the fluid loads back to it themselves.
     """
+
+    def wetted_points(self) -> FloatArray:
+        """Undeformed points (n, 3) of the wetted surface that receive the fluid loads, m."""
+        ...
+
+    def solve(self, loads: FluidLoads) -> StructuralState:
+        """Solve under the fluid loads (plus the model's own gravity and buoyancy, if any)."""
+        ...
+
+    def displaced(self, state: StructuralState, points: FloatArray) -> FloatArray:
+        """Positions (n, 3) of undeformed foil-frame points moved with the solved structure, m."""
+        ...
+
+    def station_response(self, state: StructuralState, y: float) -> StationResponse:
+        """Vertical displacement and twist of the section at span station y (m)."""
+        ...
+
+
+@runtime_checkable
+class HydrofoilStructure(StructuralModel, Protocol):
+    """A hydrofoil's structural model for a coupled run (`coupling.fsi.run_fsi`): the loop's protocol plus
+    what the run reports and the weight and buoyancy it adds for each condition."""
 
     @property
     def kind(self) -> StructuralModelKind:
@@ -195,24 +218,8 @@ class StructuralModel(Protocol):
         """What preparing the model for coupling took (building, meshing, transfers), s."""
         ...
 
-    def with_weight_and_buoyancy(self, condition: Any, water: Any) -> StructuralModel:
+    def with_weight_and_buoyancy(self, condition: Any, water: Any) -> HydrofoilStructure:
         """The model with its weight and buoyancy at a flow condition's angle and depth (speed unused)."""
-        ...
-
-    def wetted_points(self) -> FloatArray:
-        """Undeformed points (n, 3) of the wetted surface that receive the fluid loads, m."""
-        ...
-
-    def solve(self, loads: FluidLoads) -> StructuralState:
-        """Solve under the fluid loads (plus the model's own gravity and buoyancy, if any)."""
-        ...
-
-    def displaced(self, state: StructuralState, points: FloatArray) -> FloatArray:
-        """Positions (n, 3) of undeformed foil-frame points moved with the solved structure, m."""
-        ...
-
-    def station_response(self, state: StructuralState, y: float) -> StationResponse:
-        """Vertical displacement and twist of the section at span station y (m)."""
         ...
 
 

@@ -4,7 +4,7 @@ This is where the model kind the user names (``--model 1d`` / ``3d``, `Structura
 structural model: `prepared_structure` maps it to the beam (`beam1d.beam_from_case` with the panel
 cutting of `coupling.adapters.beam.BeamStructure.prepare`) or to the 3D foil (`fem3d.build_foil_model`
 with the IDW and RBF transfers of `coupling.adapters.foil3d.Foil3dStructure.from_fluid`). Everything
-downstream sees a `coupling.interfaces.StructuralModel` and never asks which one it is.
+downstream sees a `coupling.interfaces.HydrofoilStructure` and never asks which one it is.
 
 `run_fsi` is `coupling.fsi.run_fsi` for a setup: it prepares the fluid and the structure unless they
 are given, and adds their preparation times (``prepare_*``) to the result's. `alpha_sweep` repeats it
@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from coupling.fsi import FsiResult, bend_twist_ratio
-from coupling.interfaces import StructuralModel, StructuralModelKind
+from coupling.interfaces import HydrofoilStructure, StructuralModelKind
 from coupling.loop import IterationRecord
 from fem3d.settings import MeshLevel
 from foilfsi.setup import CaseSetup
@@ -79,7 +79,7 @@ def prepared_fluid(setup: CaseSetup, condition: FlowCondition, *, free_surface_i
 
 def _prepared_beam(
     setup: CaseSetup, fluid: Any, level: MeshLevel | None, k45_scale: float | None, built: Any
-) -> StructuralModel:
+) -> HydrofoilStructure:
     from coupling.adapters.beam import BeamStructure
 
     del level  # the beam has no mesh levels
@@ -98,7 +98,7 @@ def _prepared_beam(
 
 def _prepared_foil(
     setup: CaseSetup, fluid: Any, level: MeshLevel | None, k45_scale: float | None, built: Any
-) -> StructuralModel:
+) -> HydrofoilStructure:
     from coupling.adapters.foil3d import Foil3dStructure
 
     del k45_scale  # a correction of the beam's section stiffness only
@@ -112,7 +112,7 @@ def _prepared_foil(
 
 #: How each kind of structural model is built and prepared for coupling: the one place that maps the
 #: kind to a model.
-STRUCTURE_BUILDERS: Mapping[StructuralModelKind, Callable[..., StructuralModel]] = {
+STRUCTURE_BUILDERS: Mapping[StructuralModelKind, Callable[..., HydrofoilStructure]] = {
     StructuralModelKind.BEAM: _prepared_beam,
     StructuralModelKind.FOIL3D: _prepared_foil,
 }
@@ -126,7 +126,7 @@ def prepared_structure(
     level: MeshLevel | None = None,
     k45_scale: float | None = None,
     built: Any = None,
-) -> StructuralModel:
+) -> HydrofoilStructure:
     """Build the structural model of a setup (unless ``built`` is given) and prepare its transfers to ``fluid``.
 
     Parameters
@@ -154,7 +154,7 @@ def run_fsi(
     condition: FlowCondition,
     *,
     level: MeshLevel | None = None,
-    structure: StructuralModel | None = None,
+    structure: HydrofoilStructure | None = None,
     fluid: Any = None,
     archimede: bool = True,
     on_iteration: Callable[[IterationRecord], None] | None = None,
@@ -271,7 +271,7 @@ def alpha_sweep(
     depth_ratio: float | None = None,
     level: MeshLevel | None = None,
     k45_scale: float | None = None,
-    structure: StructuralModel | None = None,
+    structure: HydrofoilStructure | None = None,
     archimede: bool = False,
 ) -> SweepResult:
     """Coupled runs over angles of attack, the structure prepared once (default: the paper's §4.3 sweep).

@@ -19,7 +19,7 @@ from foiltools.errors import ConvergenceError
 from hydrofoil import laminate_stiffness
 
 __all__ = [
-    "cheap_fsi_case",
+    "cheap_fsi_setup",
     "dying_once",
     "failing_above_three_degrees",
     "grant_permits",
@@ -28,13 +28,13 @@ __all__ = [
 ]
 
 
-def cheap_fsi_case(case: Any) -> Any:
-    """The case on very coarse meshes with the linear beam (about 1 s per coupled 1D FSI case)."""
-    return case.replaced(
-        bem=dataclasses.replace(case.bem, chordwise_panels=20, spanwise_panels=6),
-        free_surface=dataclasses.replace(case.free_surface, streamwise_panels=24, spanwise_panels=8),
-        beam=dataclasses.replace(case.beam, n_elements=8, nonlinear=False),
-        section_mesh=dataclasses.replace(case.section_mesh, skin_element_size=5e-3, core_element_size=2e-2),
+def cheap_fsi_setup(setup: Any) -> Any:
+    """The setup on very coarse meshes with the linear beam (about 1 s per coupled 1D FSI case)."""
+    return setup.replaced(
+        bem=dataclasses.replace(setup.bem, chordwise_panels=20, spanwise_panels=6),
+        free_surface=dataclasses.replace(setup.free_surface, streamwise_panels=24, spanwise_panels=8),
+        beam=dataclasses.replace(setup.beam, n_elements=8, nonlinear=False),
+        section_mesh=dataclasses.replace(setup.section_mesh, skin_element_size=5e-3, core_element_size=2e-2),
     )
 
 

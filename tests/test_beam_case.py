@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import json
 
 import numpy as np
@@ -19,7 +18,7 @@ from beam1d import (
     station_response,
 )
 from beam1d.section import analyze, bend_twist_corrected, section_from_case
-from beam1d.settings import BeamClamp, BeamSettings
+from beam1d.settings import BeamClamp, BeamSettings, SectionMeshSettings
 from beam_reference import closed_form_cantilever
 from hydrofoil import load_case, net_upward_force, parse_load
 from round_off import EPS, solve_tolerance
@@ -33,7 +32,7 @@ def case():
 @pytest.fixture(scope="module")
 def section(case):
     """The section analysis of the default case at its own mesh settings (done once per module)."""
-    return analyze(section_from_case(case, y=0.0), case.section_mesh)
+    return analyze(section_from_case(case, y=0.0), SectionMeshSettings())
 
 
 @pytest.fixture(scope="module")
@@ -55,11 +54,11 @@ def test_reference_load_bends_the_foil_up_and_twists_it_nose_up(case, section, e
     loads = named_loads(model, case, parse_load("reference"))
     assert loads.resultant(model)[2] == pytest.approx(net_upward_force(case), rel=0.01)
     point = mid_chord_point(case, case.station_y)
-    coupled = station_response(solve(model, loads, case.beam), case.station_y, point)
+    coupled = station_response(solve(model, loads, BeamSettings()), case.station_y, point)
     assert coupled.vertical_displacement > 0.0
     assert coupled.twist > 0.0
     uncoupled_model = beam_from_case(case, sections=section, k45_scale=0.0, end_compliance=end_compliance)
-    uncoupled = station_response(solve(uncoupled_model, loads, case.beam), case.station_y, point)
+    uncoupled = station_response(solve(uncoupled_model, loads, BeamSettings()), case.station_y, point)
     assert uncoupled.twist < coupled.twist
     assert section.compliance_about(section.shear_center)[3, 4] > 0.0
 
@@ -81,11 +80,10 @@ def test_bend_twist_ratio_equals_the_coupled_closed_form(case, section) -> None:
     tests/test_section_end_effects.py).
     """
     linear = BeamSettings(nonlinear=False)
-    case = case.replaced(beam=dataclasses.replace(case.beam, clamp=BeamClamp.FREE_WARPING))
-    model = beam_from_case(case, sections=section)
+    model = beam_from_case(case, BeamSettings(clamp=BeamClamp.FREE_WARPING), sections=section)
     ratio = bend_twist_ratio(model, case, settings=linear)
     center = section.shear_center
-    compliance = bend_twist_corrected(section, case.beam.k45_scale).compliance_about(center)
+    compliance = bend_twist_corrected(section, BeamSettings().k45_scale).compliance_about(center)
     span, chord, y = case.foil.span, case.foil.chord, case.station_y
     force = np.array([0.0, 0.0, 1.0])
     arm = np.array([0.25 * chord - center[0], 0.0, -center[1]])
@@ -106,7 +104,7 @@ def test_bend_twist_ratio_equals_the_coupled_closed_form(case, section) -> None:
     assert ratio.ratio_deg_per_m == pytest.approx(interpolated, rel=tolerance)
     assert ratio.ratio_deg_per_m == pytest.approx(ratio_of(displacement[2], rotation[2]), rel=1e-3)
     assert ratio.ratio_deg_per_m > 0.0
-    nonlinear = bend_twist_ratio(model, case)  # the case's own (nonlinear) solver: small loads, same slope
+    nonlinear = bend_twist_ratio(model, case)  # the default (nonlinear) solver: small loads, same slope
     assert nonlinear.ratio_deg_per_m == pytest.approx(ratio.ratio_deg_per_m, rel=1e-3)
 
 
@@ -124,8 +122,10 @@ def test_cli_structure_1d_record(case, section, end_compliance, capsys, tmp_path
     from foilfsi.cli import main
     from foilfsi.commands.structure import _format
 
-    monkeypatch.setattr(beam1d.from_case, "_analysed_sections", lambda case, stations: ([section] * len(stations), 1.5))
-    monkeypatch.setattr(beam1d.section, "case_end_compliance", lambda case: end_compliance)
+    monkeypatch.setattr(
+        beam1d.from_case, "_analysed_sections", lambda case, stations, mesh: ([section] * len(stations), 1.5)
+    )
+    monkeypatch.setattr(beam1d.section, "case_end_compliance", lambda case, mesh: end_compliance)
     vtu = tmp_path / "beam.vtu"
     code = main(["structure", "--model", "1d", "--load", "tip-force:10@0.25", "--json", "--vtu", str(vtu)])
     assert code == 0
@@ -136,10 +136,10 @@ def test_cli_structure_1d_record(case, section, end_compliance, capsys, tmp_path
     assert {"mesh", "assemble", "solve", "total", "section"} <= record["time_s"].keys()
     assert record["model"] == "1d" and record["load"] == "tip-force:10@0.25" and record["time_s"]["section"] == 1.5
     assert record["station"]["y_m"] == pytest.approx(1.19)
-    assert record["k45_scale"] == case.beam.k45_scale
+    assert record["k45_scale"] == BeamSettings().k45_scale
     model = beam_from_case(case, sections=section, end_compliance=end_compliance)
     direct = station_response(
-        solve(model, named_loads(model, case, parse_load("tip-force:10@0.25")), case.beam),
+        solve(model, named_loads(model, case, parse_load("tip-force:10@0.25")), BeamSettings()),
         case.station_y,
         mid_chord_point(case, case.station_y),
     )

@@ -18,7 +18,7 @@ import pytest
 
 from bem import FlowSolver, foil_mesh, problem_from_case
 from bem.results import induced_drag, kutta_joukowski_force
-from bem.settings import FreeSurfaceModel, KuttaCondition
+from bem.settings import BemSettings, FreeSurfaceModel, KuttaCondition
 from hydrofoil import FlowCondition, load_case
 from round_off import EPS
 
@@ -82,7 +82,7 @@ def test_pressure_kutta_condition_removes_the_trailing_edge_jump(case):
     The linear jump grows toward the tips. Tolerance: the settings' kutta_tolerance (1e-6) on max |Cp_u - Cp_l|.
     """
     condition = FlowCondition(speed=0.8, alpha_deg=4.0, depth=0.69)
-    coarse = dataclasses.replace(case.bem, chordwise_panels=40, spanwise_panels=10)
+    coarse = BemSettings(chordwise_panels=40, spanwise_panels=10)
     linear = dataclasses.replace(coarse, kutta=KuttaCondition.LINEAR)
     pressure = FlowSolver(
         problem_from_case(case, condition, settings=coarse, free_surface=FreeSurfaceModel.NONE)

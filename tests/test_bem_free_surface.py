@@ -13,30 +13,32 @@ Cw = 5.96e-3 at Fn = 0.5 by Kelvin-source panels (weymouth/NeumannKelvin.jl, its
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from bem import FlowProblem, FlowSolver, FreeSurfaceGrid, free_surface_influence, problem_from_case, spheroid_mesh
-from bem.settings import FreeSurfaceModel, KernelBackend
+from bem.settings import BemSettings, FreeSurfaceModel, FreeSurfaceSettings, KernelBackend
 from hydrofoil import FlowCondition, load_case
 from round_off import EPS
+
+COARSE_PANELS = BemSettings(chordwise_panels=32, spanwise_panels=8)
 
 
 @pytest.fixture(scope="module")
 def coarse_case():
-    """The default foil at 32 x 8 panels and a 70 x 14 free-surface grid (limits need no wave resolution)."""
-    case = load_case()
-    return case.replaced(
-        bem=dataclasses.replace(case.bem, chordwise_panels=32, spanwise_panels=8),
-        free_surface=dataclasses.replace(case.free_surface, streamwise_panels=70, spanwise_panels=14),
+    """The default foil at 32 x 8 panels and a 70 x 14 free-surface grid (limits need no wave resolution):
+    (case, panel settings, free-surface settings)."""
+    return load_case(), COARSE_PANELS, FreeSurfaceSettings(streamwise_panels=70, spanwise_panels=14)
+
+
+def _cl(coarse, condition, model) -> float:
+    case, panels, surface = coarse
+    problem = problem_from_case(
+        case, condition, free_surface=model, settings=panels, free_surface_settings=surface, warn=False
     )
-
-
-def _cl(case, condition, model) -> float:
-    return FlowSolver(problem_from_case(case, condition, free_surface=model, warn=False)).solve().cl
+    return FlowSolver(problem).solve().cl
 
 
 def test_free_surface_panels_reproduce_the_image_limits(coarse_case):
@@ -77,11 +79,11 @@ def test_deep_foil_at_the_validation_condition_sees_only_the_rigid_lid():
     CL by about 3.5 % (an independent Morino code: 0.325 vs 0.315). The test pins that shift between 2 and 5 %.
     """
     case = load_case()
-    case = case.replaced(bem=dataclasses.replace(case.bem, chordwise_panels=32, spanwise_panels=8))
+    paper_grid = (case, COARSE_PANELS, FreeSurfaceSettings())
     condition = FlowCondition(speed=0.8, alpha_deg=4.0, depth=2.76 * case.foil.chord)
-    neumann_kelvin = _cl(case, condition, FreeSurfaceModel.NEUMANN_KELVIN)
-    rigid_lid = _cl(case, condition, FreeSurfaceModel.RIGID_LID)
-    infinite = _cl(case, condition, FreeSurfaceModel.NONE)
+    neumann_kelvin = _cl(paper_grid, condition, FreeSurfaceModel.NEUMANN_KELVIN)
+    rigid_lid = _cl(paper_grid, condition, FreeSurfaceModel.RIGID_LID)
+    infinite = _cl(paper_grid, condition, FreeSurfaceModel.NONE)
     assert neumann_kelvin == pytest.approx(rigid_lid, rel=0.01)
     assert 0.02 < neumann_kelvin / infinite - 1.0 < 0.05
 
@@ -96,11 +98,10 @@ def test_kelvin_transverse_waves_behind_the_foil_and_none_ahead():
     latter alone is 10 % of the weak wave (e^(-k0 h) = 0.02) one wavelength ahead.
     """
     case = load_case()
-    case = case.replaced(bem=dataclasses.replace(case.bem, chordwise_panels=32, spanwise_panels=8))
     speed, gravity = 1.2, case.water.gravity
     wavelength = 2 * math.pi * speed**2 / gravity
     condition = FlowCondition(speed=speed, alpha_deg=4.0, depth=case.foil.chord)
-    base = problem_from_case(case, condition, free_surface=FreeSurfaceModel.NONE)
+    base = problem_from_case(case, condition, free_surface=FreeSurfaceModel.NONE, settings=COARSE_PANELS)
     leading, trailing = base.body.vertices[:, 0].min(), base.body.vertices[:, 0].max()
     x_edges = np.arange(leading - 1.5 * wavelength, trailing + 3.2 * wavelength + 1e-9, wavelength / 32)
     span = case.foil.span

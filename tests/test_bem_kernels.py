@@ -17,13 +17,12 @@ over field points only, so their results do not depend on the thread count.
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 
 from bem import PanelGeometry, PanelMesh, foil_mesh, free_surface_grid, sphere_mesh, surface_gradient
 from bem import kernels as reference
+from bem.settings import FreeSurfaceSettings
 from hydrofoil import FlowCondition, load_case
 from round_off import EPS
 
@@ -245,10 +244,8 @@ def test_fused_free_surface_rows_equal_the_reference_composition():
         condition = FlowCondition(0.8, 4.0, depth)
         mesh = foil_mesh(case, condition, chordwise_panels=16, spanwise_panels=4)
         geometry = PanelGeometry.from_mesh(mesh)
-        case_grid = case.replaced(
-            free_surface=dataclasses.replace(case.free_surface, streamwise_panels=24, spanwise_panels=6)
-        )
-        grid = free_surface_grid(case_grid, condition, mesh, warn=False)
+        surface = FreeSurfaceSettings(streamwise_panels=24, spanwise_panels=6)
+        grid = free_surface_grid(case, condition, mesh, settings=surface, warn=False)
         points = grid.mesh.centres
         axes = np.tile([1.0, 0.0, 0.0], (len(points), 1))
         up = np.tile([0.0, 0.0, 1.0], (len(points), 1))

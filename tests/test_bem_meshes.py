@@ -8,7 +8,6 @@ corresponds to at least 20 panels").
 
 from __future__ import annotations
 
-import dataclasses
 import warnings
 
 import numpy as np
@@ -25,7 +24,7 @@ from bem import (
     spanwise_stations,
     wake_mesh,
 )
-from bem.settings import FreeSurfaceModel
+from bem.settings import BemSettings, FreeSurfaceModel
 from foiltools.errors import InputError
 from hydrofoil import FlowCondition, load_case
 from round_off import EPS
@@ -63,7 +62,7 @@ def test_foil_mesh_chordwise_cosine_and_spanwise_tip_refinement(case):
     section = mesh.vertices[:100]
     lengths = np.linalg.norm(np.roll(section, -1, axis=0) - section, axis=1)
     assert lengths[0] < 0.1 * lengths[25] and lengths[49] < 0.25 * lengths[25]  # TE and LE panels
-    widths = np.diff(spanwise_stations(case.foil.span, 24, case.bem.tip_clustering))
+    widths = np.diff(spanwise_stations(case.foil.span, 24, BemSettings().tip_clustering))
     assert widths[0] < 0.5 * widths[12] and widths[-1] < 0.5 * widths[12]
     assert widths.sum() == pytest.approx(case.foil.span)
 
@@ -138,7 +137,7 @@ def test_closed_surface_with_inward_normals_is_rejected(case):
 def test_foil_above_or_through_the_free_surface_is_rejected(case):
     """h/c too small for the section thickness: the problem, and a re-solve that lifts the foil, fail."""
     condition = FlowCondition(speed=0.8, alpha_deg=4.0, depth=0.01)
-    settings = dataclasses.replace(case.bem, chordwise_panels=12, spanwise_panels=3)
+    settings = BemSettings(chordwise_panels=12, spanwise_panels=3)
     with pytest.raises(InputError, match="pierces or lies above the free surface"):
         problem_from_case(case, condition, settings=settings, free_surface=FreeSurfaceModel.RIGID_LID)
     problem = problem_from_case(

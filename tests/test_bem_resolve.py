@@ -13,19 +13,20 @@ import numpy as np
 import pytest
 
 from bem import FlowProblem, FlowSolver, bent_and_twisted_vertices, problem_from_case, sphere_mesh
-from bem.settings import FreeSurfaceModel, KernelBackend, KuttaCondition
+from bem.settings import BemSettings, FreeSurfaceModel, FreeSurfaceSettings, KernelBackend, KuttaCondition
 from hydrofoil import FlowCondition, load_case
 from round_off import EPS
 
 
 @pytest.fixture(scope="module")
 def neumann_kelvin_problem():
-    case = load_case()
-    case = case.replaced(
-        bem=dataclasses.replace(case.bem, chordwise_panels=32, spanwise_panels=8),
-        free_surface=dataclasses.replace(case.free_surface, streamwise_panels=70, spanwise_panels=14),
+    return problem_from_case(
+        load_case(),
+        FlowCondition(0.8, 4.0, 0.5),
+        settings=BemSettings(chordwise_panels=32, spanwise_panels=8),
+        free_surface_settings=FreeSurfaceSettings(streamwise_panels=70, spanwise_panels=14),
+        warn=False,
     )
-    return problem_from_case(case, FlowCondition(0.8, 4.0, 0.5), warn=False)
 
 
 @pytest.mark.parametrize("tip_fraction, twist_deg", [(0.01, 0.3), (0.03, 1.0)])
@@ -95,12 +96,13 @@ def test_numpy_backend_resolves_like_numba():
     kernels agree to 1e-11 of the largest influence (tests/test_bem_kernels.py), and both paths take
     the same iterations, which carry that through the panel matrix (condition of order 1e4): measured
     9e-13 on CL and 2e-12 of the largest pressure."""
-    case = load_case()
-    case = case.replaced(
-        bem=dataclasses.replace(case.bem, chordwise_panels=12, spanwise_panels=3),
-        free_surface=dataclasses.replace(case.free_surface, streamwise_panels=24, spanwise_panels=5),
+    problem = problem_from_case(
+        load_case(),
+        FlowCondition(0.8, 4.0, 0.25),
+        settings=BemSettings(chordwise_panels=12, spanwise_panels=3),
+        free_surface_settings=FreeSurfaceSettings(streamwise_panels=24, spanwise_panels=5),
+        warn=False,
     )
-    problem = problem_from_case(case, FlowCondition(0.8, 4.0, 0.25), warn=False)
     results = []
     for backend in (KernelBackend.NUMBA, KernelBackend.NUMPY):
         settings = dataclasses.replace(problem.settings, kernels=backend)

@@ -10,13 +10,14 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from beam1d.settings import BeamSettings
+from foilfsi.setup import load_setup
 from foilfsi.studies.comparison import (
     PAPER_BEND_TWIST_RATIOS,
     SurfaceState,
@@ -68,11 +69,11 @@ def test_spanwise_fit_of_the_reconstructed_beam_surface_equals_the_beam_station_
     from foilfsi.studies.compare_models import mid_chord_points, spanwise_stations, surface_grid
     from hydrofoil import parse_load
 
-    default = load_case(None)
-    case = default.replaced(beam=dataclasses.replace(default.beam, n_elements=12))
-    model = beam_from_case(case)
-    solution = solve(model, named_loads(model, case, parse_load("tip-force:100@0.25")), case.beam)
-    stations = spanwise_stations(case, MeshLevel.COARSE)
+    case = load_case(None)
+    settings = BeamSettings(n_elements=12)
+    model = beam_from_case(case, settings)
+    solution = solve(model, named_loads(model, case, parse_load("tip-force:100@0.25")), settings)
+    stations = spanwise_stations(load_setup(), MeshLevel.COARSE)
     grid = surface_grid(case, stations)
     flat = grid.reshape(-1, 3)
     surface = SurfaceState(flat, np.zeros((0, 3), dtype=np.int64), displaced_points(solution, flat) - flat)

@@ -44,31 +44,27 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from bem.settings import FreeSurfaceModel
-from coupling.fsi import (
-    PAPER_BEND_TWIST_CORRECTION,
-    StructureKind,
-    bend_twist_ratio,
-    loads_at_rest,
-    prepare_fluid,
-    prepare_structure,
-    run_fsi,
-)
+from coupling.fsi import bend_twist_ratio, loads_at_rest
+from coupling.interfaces import StructuralModelKind
 from coupling.transfer.idw import pressure_conservation
 from fem3d.settings import MeshLevel
 from foil_meshes import smooth_pressure
 from foilfsi.cli import main
-from hydrofoil import load_case
+from foilfsi.runs import prepared_fluid, prepared_structure, run_fsi
+from foilfsi.setup import load_setup
+from hydrofoil.reference_data import PAPER_BEND_TWIST_CORRECTION
 
 LEVEL_3D = MeshLevel.COARSE
-BEAM, FOIL3D = StructureKind.BEAM, StructureKind.FOIL3D
+BEAM, FOIL3D = StructuralModelKind.BEAM, StructuralModelKind.FOIL3D
 
 
 @pytest.fixture(scope="module")
-def case():
-    return load_case("ifremer-naca0015")
+def setup():
+    return load_setup("ifremer-naca0015")
 
 
-def _condition(case, alpha: float, speed: float = 0.8, depth_ratio: float = 2.76):
+def _condition(setup, alpha: float, speed: float = 0.8, depth_ratio: float = 2.76):
+    case = setup.case
     return case.conditions.condition(case.foil.chord, speed, alpha, depth_ratio)
 
 
@@ -76,23 +72,23 @@ def _condition(case, alpha: float, speed: float = 0.8, depth_ratio: float = 2.76
 
 
 @pytest.fixture(scope="module")
-def validation_fluid(case):
-    return prepare_fluid(case, _condition(case, 4.0))
+def validation_fluid(setup):
+    return prepared_fluid(setup, _condition(setup, 4.0))
 
 
 @pytest.fixture(scope="module")
-def structures(case, validation_fluid):
+def structures(setup, validation_fluid):
     return {
-        BEAM: prepare_structure(case, BEAM, validation_fluid),
-        FOIL3D: prepare_structure(case, FOIL3D, validation_fluid, level=LEVEL_3D),
+        BEAM: prepared_structure(setup, BEAM, validation_fluid),
+        FOIL3D: prepared_structure(setup, FOIL3D, validation_fluid, level=LEVEL_3D),
     }
 
 
 @pytest.fixture(scope="module")
-def validation_runs(case, structures, validation_fluid):
+def validation_runs(setup, structures, validation_fluid):
     return {
         kind: run_fsi(
-            case, kind, _condition(case, 4.0), structure=structures[kind], fluid=validation_fluid, archimede=False
+            setup, kind, _condition(setup, 4.0), structure=structures[kind], fluid=validation_fluid, archimede=False
         )
         for kind in (BEAM, FOIL3D)
     }
@@ -127,7 +123,7 @@ def test_1d_and_3d_station_response_agree(validation_runs) -> None:
 
 
 def test_1d_3d_difference_is_the_structural_difference_amplified_by_the_coupling(
-    case, structures, validation_fluid, validation_runs
+    setup, structures, validation_fluid, validation_runs
 ) -> None:
     """The coupling adds nothing of its own to the 1D/3D difference.
 
@@ -136,9 +132,9 @@ def test_1d_3d_difference_is_the_structural_difference_amplified_by_the_coupling
     The structural ratio s is measured here under the 3D run's converged BEM loads; the prediction
     matches the coupled ratio to 2 % (the rest is the nonlinearity of the BEM and beam).
     """
-    condition = _condition(case, 4.0)
-    three_adapter = structures[FOIL3D].with_static_loads(case, condition)
-    one_adapter = structures[BEAM].with_static_loads(case, condition)
+    condition = _condition(setup, 4.0)
+    three_adapter = structures[FOIL3D].with_weight_and_buoyancy(condition, setup.case.water)
+    one_adapter = structures[BEAM].with_weight_and_buoyancy(condition, setup.case.water)
     loads = validation_runs[FOIL3D].loads
     rest = loads_at_rest(validation_fluid)
 
@@ -164,8 +160,8 @@ def test_1d_3d_difference_is_the_structural_difference_amplified_by_the_coupling
         assert coupled == pytest.approx(static * amplification, rel=0.02)
 
 
-def test_transfers_on_the_default_meshes(case, validation_fluid, structures) -> None:
-    adapter = structures[FOIL3D].adapter
+def test_transfers_on_the_default_meshes(setup, validation_fluid, structures) -> None:
+    adapter = structures[FOIL3D]
     skin = adapter.wetted_points()
     vertices = validation_fluid.reference_vertices
     rotation = Rotation.from_rotvec([0.02, 0.1, -0.03]).as_matrix()
@@ -175,7 +171,7 @@ def test_transfers_on_the_default_meshes(case, validation_fluid, structures) -> 
     assert np.abs(mapped - exact).max() <= 1e-10 * np.abs(exact).max()
 
     centers, areas = validation_fluid.reference_centers, validation_fluid.reference_area_vectors
-    pressure = smooth_pressure(centers, case.foil.span, case.foil.chord)
+    pressure = smooth_pressure(centers, setup.case.foil.span, setup.case.foil.chord)
     errors = pressure_conservation(
         centers,
         areas,
@@ -203,19 +199,19 @@ def test_conservation_errors_are_recorded_every_iteration(validation_runs) -> No
 
 
 @pytest.fixture(scope="module")
-def findings_case(case):
+def findings_setup(setup):
     settings = dataclasses.replace(
-        case.bem, free_surface=FreeSurfaceModel.NONE, chordwise_panels=60, spanwise_panels=16
+        setup.bem, free_surface=FreeSurfaceModel.NONE, chordwise_panels=60, spanwise_panels=16
     )
-    return case.replaced(bem=settings)
+    return setup.replaced(bem=settings)
 
 
 @pytest.fixture(scope="module")
-def findings(findings_case, structures):
+def findings(findings_setup, structures):
     """(model label, speed, alpha) -> FsiResult."""
-    case = findings_case
-    foil_model = structures[FOIL3D].adapter.model
-    beam_model = structures[BEAM].adapter.model  # uncorrected; the corrected beam is built anew
+    setup = findings_setup
+    foil_model = structures[FOIL3D].model
+    beam_model = structures[BEAM].model  # uncorrected; the corrected beam is built anew
     fluids = {}
     prepared = {}
     results = {}
@@ -230,21 +226,20 @@ def findings(findings_case, structures):
         ("1d", BEAM, None, 1.2, 4.0),
     ]
     for label, kind, scale, speed, alpha in plan:
-        condition = _condition(case, alpha, speed)
+        condition = _condition(setup, alpha, speed)
         key = (speed, alpha)
         if key not in fluids:
-            fluids[key] = prepare_fluid(case, condition)
+            fluids[key] = prepared_fluid(setup, condition)
         if label not in prepared:
-            prepared[label] = prepare_structure(
-                case,
+            prepared[label] = prepared_structure(
+                setup,
                 kind,
                 fluids[key],
                 k45_scale=scale,
-                foil_model=foil_model if kind is FOIL3D else None,
-                beam_model=beam_model if kind is BEAM and scale is None else None,
+                built=foil_model if kind is FOIL3D else (beam_model if scale is None else None),
             )
         results[(label, speed, alpha)] = run_fsi(
-            case, kind, condition, structure=prepared[label], fluid=fluids[key], archimede=True
+            setup, kind, condition, structure=prepared[label], fluid=fluids[key], archimede=True
         )
     return results
 
@@ -328,7 +323,7 @@ def test_bend_twist_ratio_beside_the_paper(findings) -> None:
 
 
 @pytest.fixture(scope="module")
-def fast_case_file(tmp_path_factory, case):
+def fast_case_file(tmp_path_factory):
     """The default case on the coarse BEM of the findings, as a TOML file."""
     from importlib import resources
 

@@ -19,12 +19,10 @@ theory's clamp against the free-warping beam.
 
 from __future__ import annotations
 
-import dataclasses
-
 import pytest
 
 from beam1d import beam_from_case, mid_chord_point, named_loads, solve, station_response
-from beam1d.settings import BeamClamp
+from beam1d.settings import BeamClamp, BeamSettings
 from fem3d import build_foil_model
 from fem3d.settings import MeshLevel, RootClamp
 from hydrofoil import load_case, parse_load
@@ -38,11 +36,11 @@ def case():
 
 
 def _beam_stations(case, clamp: BeamClamp) -> dict:
-    linear = case.replaced(beam=dataclasses.replace(case.beam, nonlinear=False, clamp=clamp))
-    beam = beam_from_case(linear)
+    linear = BeamSettings(nonlinear=False, clamp=clamp)
+    beam = beam_from_case(case, linear)
     out = {}
     for name in LOADS:
-        solution = solve(beam, named_loads(beam, linear, parse_load(name)), linear.beam)
+        solution = solve(beam, named_loads(beam, case, parse_load(name)), linear)
         station = station_response(solution, case.station_y, mid_chord_point(case, case.station_y))
         out[name] = (station.vertical_displacement, station.twist_deg)
     return out

@@ -17,8 +17,9 @@ from hypothesis import strategies as st
 
 from fem3d.settings import MeshLevel
 from foilfsi.cli import main
+from foilfsi.setup import load_setup, parse_setup
 from foiltools.errors import InputError
-from hydrofoil import AngleReference, load_case, parse_case
+from hydrofoil import AngleReference, load_case
 from hydrofoil.case import embedded_case_names
 
 DEFAULT_TEXT = (resources.files("hydrofoil") / "cases" / "ifremer-naca0015.toml").read_text(encoding="utf-8")
@@ -27,7 +28,8 @@ DEFAULT_DOCUMENT = tomllib.loads(DEFAULT_TEXT)
 
 def test_default_case_holds_the_paper_tables() -> None:
     """Faye et al. (2024) Tables 1-3 and §2-4."""
-    case = load_case()
+    setup = load_setup()
+    case = setup.case
     assert "ifremer-naca0015" in embedded_case_names()
     assert case.foil.section.designation == "0015"
     assert (case.foil.chord, case.foil.span) == (0.25, 1.375)
@@ -47,9 +49,10 @@ def test_default_case_holds_the_paper_tables() -> None:
     assert case.conditions.depth_ratios == (0.5, 0.75, 1.0, 2.76)
     assert case.conditions.alphas_deg == tuple(float(a) for a in range(-4, 5))
     assert case.station_y == 1.19
-    assert (case.bem.chordwise_panels, case.bem.spanwise_panels) == (100, 24)
-    assert (case.free_surface.streamwise_panels, case.free_surface.spanwise_panels) == (140, 28)
-    assert case.beam.k45_scale == 1.0 and case.fem3d.level is MeshLevel.FINE  # the converged 3D level
+    assert (setup.bem.chordwise_panels, setup.bem.spanwise_panels) == (100, 24)
+    assert (setup.free_surface.streamwise_panels, setup.free_surface.spanwise_panels) == (140, 28)
+    assert setup.beam.k45_scale == 1.0 and setup.fem3d.level is MeshLevel.FINE  # the converged 3D level
+    assert load_case() == case  # hydrofoil reads the physical part alone, passing over the solver tables
     # Froude numbers on the chord quoted by the paper (§2.2): 0.51 and 0.77
     froude = [c.froude_chord(0.25) for c in (case.conditions.condition(0.25, u, 0.0, 2.76) for u in (0.8, 1.2))]
     assert [round(f, 2) for f in froude] == [0.51, 0.77]
@@ -161,7 +164,7 @@ BAD_CASES = {
 def test_bad_case_gives_its_specific_message(name: str) -> None:
     edit, message = BAD_CASES[name]
     with pytest.raises(InputError, match=message):
-        parse_case(_edited(edit), "test")
+        parse_setup(_edited(edit), "test")
 
 
 def _write_case(tmp_path: Path, document: dict) -> Path:
@@ -291,7 +294,7 @@ documents = st.recursive(
 def test_random_documents_raise_only_input_errors(document: dict) -> None:
     """Random TOML-shaped documents never escape as TypeError, KeyError, ... (property-based)."""
     try:
-        parse_case(document, "random")
+        parse_setup(document, "random")
     except InputError:
         pass
 
@@ -313,6 +316,6 @@ def test_mutated_default_case_raises_only_input_errors(mutations) -> None:
         except (KeyError, IndexError, TypeError):
             continue  # an earlier mutation removed or replaced the parent
     try:
-        parse_case(document, "mutated")
+        parse_setup(document, "mutated")
     except InputError:
         pass

@@ -22,8 +22,10 @@ from pathlib import Path
 
 import pytest
 
-from fem3d.settings import MeshLevel
+from beam1d.settings import SectionMeshSettings
+from fem3d.settings import Fem3dSettings, MeshLevel
 from foilfsi.cli import main
+from foilfsi.setup import load_setup
 from foiltools.errors import InputError
 from foiltools.machine import SizeEstimate, check_fits, usable_memory_bytes
 from hydrofoil import load_case
@@ -181,9 +183,9 @@ def test_the_default_case_fits_every_command() -> None:
     from foilfsi.sizes import check_run, check_section_levels
     from foilfsi.studies.section_convergence import DEFAULT_FACTORS
 
-    case = load_case()
-    check_section_levels(case, [case.section_mesh.refined(factor) for factor in DEFAULT_FACTORS])
-    check_run(case, beam=True, fem3d_levels=tuple(MeshLevel), flow=case.bem.free_surface)
+    setup = load_setup()
+    check_section_levels(setup, [setup.section_mesh.refined(factor) for factor in DEFAULT_FACTORS])
+    check_run(setup, beam=True, fem3d_levels=tuple(MeshLevel), flow=setup.bem.free_surface)
 
 
 # --- the estimates against the meshes they predict ---------------------------------------------------
@@ -196,7 +198,7 @@ def test_section_mesh_estimate_matches_the_mesher() -> None:
 
     case = load_case()
     section = section_from_case(case)
-    for settings in (case.section_mesh, case.section_mesh.refined(0.5)):
+    for settings in (SectionMeshSettings(), SectionMeshSettings().refined(0.5)):
         estimate = estimate_section_mesh(section, settings)
         mesh = mesh_section(section, settings)
         core = mesh.info["core_quadrilaterals"] + mesh.info["core_triangles"]
@@ -212,7 +214,7 @@ def test_foil_mesh_estimate_matches_gmsh_and_the_model() -> None:
     from fem3d import build_foil_model, estimate_foil_mesh, foil_mesh
 
     case = load_case()
-    sizes = case.fem3d.sizes(MeshLevel.COARSE)
+    sizes = Fem3dSettings().sizes(MeshLevel.COARSE)
     estimate = estimate_foil_mesh(case, sizes)
     mesh = foil_mesh(case, MeshLevel.COARSE)
     assert abs(estimate.nodes / mesh.n_nodes - 1.0) < 0.15

@@ -38,7 +38,7 @@ from beam1d.section import (
     section_from_case,
     solid_section,
 )
-from beam1d.settings import BeamClamp, SectionMeshSettings
+from beam1d.settings import BeamClamp, BeamSettings, SectionMeshSettings
 from beam_reference import closed_form_cantilever
 from foiltools.errors import InputError
 from hydrofoil import isotropic_material, load_case, parse_load
@@ -168,13 +168,12 @@ def test_default_foil_clamp_stiffens_by_about_five_percent(case) -> None:
     (free-warping 3D clamp). Range [3, 7] %: what the physical argument fixes is the sign and the size,
     a root region of ~ a quarter chord. The end compliance is negative definite on the bending and
     torsion block (the clamp only stiffens), and its far field is rigid (the prism was long enough)."""
-    linear = dataclasses.replace(case.beam, nonlinear=False)
-    restrained = case.replaced(beam=linear)
-    free = case.replaced(beam=dataclasses.replace(linear, clamp=BeamClamp.FREE_WARPING))
-    beam = beam_from_case(restrained)
+    restrained = BeamSettings(nonlinear=False)
+    free = dataclasses.replace(restrained, clamp=BeamClamp.FREE_WARPING)
+    beam = beam_from_case(case, restrained)
     assert beam.info["clamp"] == "restrained-warping"
     assert np.all(np.linalg.eigvalsh(0.5 * (beam.root_compliance[3:, 3:] + beam.root_compliance[3:, 3:].T)) < 0)
-    classical = beam_from_case(free)
+    classical = beam_from_case(case, free)
     assert not np.any(classical.root_compliance)
     point = mid_chord_point(case, case.station_y)
     loads = named_loads(beam, case, parse_load("reference"))
@@ -224,7 +223,7 @@ def test_beam_with_the_restrained_clamp_reproduces_the_extruded_solid_cantilever
     reproduce the solid's 0.2 deg. (The case default keeps the compliance's kinematics: 0.38 deg here,
     1.4 % more twist on the paper's foil; it does better under the distributed FSI loads.)"""
     case = load_case(name)
-    mesh = mesh_section(section_from_case(case), case.section_mesh.refined(0.15))
+    mesh = mesh_section(section_from_case(case), SectionMeshSettings().refined(0.15))
     section = analyze_mesh(mesh)
     restraint = end_compliance(mesh)
     center = section.shear_center

@@ -18,6 +18,7 @@ from beam1d.section import (
     uniform_skin,
 )
 from beam1d.settings import SectionMeshSettings
+from foilfsi.setup import parse_setup
 from foiltools.errors import InputError
 from hydrofoil import Laminate, Ply, Skin, SkinRegion, isotropic_material, load_case
 from hydrofoil.case import parse_case
@@ -95,5 +96,5 @@ def test_solid_section_mesh_settings_are_checked_by_the_case_reader() -> None:
     document = _default_document()
     document.setdefault("mesh", {})["section"] = {"elements_per_ply": 0}
     with pytest.raises(InputError, match="elements_per_ply"):
-        parse_case(document)
+        parse_setup(document)
     assert solid_section(rectangle_contour(0.1, 0.05), GLASS).core is GLASS

@@ -33,6 +33,7 @@ from beam1d.section import (
     thin_walled_stiffness,
 )
 from beam1d.section.thin_walled import CLASSICAL_INDICES
+from beam1d.settings import SectionMeshSettings
 from foiltools.errors import InputError
 from hydrofoil import AngleReference, Laminate, Ply, Skin, SkinRegion, load_case, section_summary
 from round_off import EPS, solve_tolerance, warping_solve_tolerance
@@ -45,13 +46,13 @@ def case():
 
 @pytest.fixture(scope="module")
 def default_properties(case) -> SectionProperties:
-    return analyze(section_from_case(case), case.section_mesh)
+    return analyze(section_from_case(case), SectionMeshSettings())
 
 
 @pytest.fixture(scope="module")
 def warping_round_off(case) -> float:
     """100 cond eps of the default foil's warping system (module doc)."""
-    return warping_solve_tolerance(mesh_section(section_from_case(case), case.section_mesh))
+    return warping_solve_tolerance(mesh_section(section_from_case(case), SectionMeshSettings()))
 
 
 def _coupling(stiffness: np.ndarray, i: int, j: int) -> float:
@@ -65,7 +66,7 @@ def test_default_foil_skin_alone_against_bredt_and_thin_walled_bend_twist(case) 
     (classical) stiffness about the section origin, the closed form's own definition.
     """
     section = section_from_case(case, include_core=False)
-    properties = analyze(section, case.section_mesh)
+    properties = analyze(section, SectionMeshSettings())
     fe = np.linalg.inv(properties.compliance[np.ix_(CLASSICAL_INDICES, CLASSICAL_INDICES)])
     closed = thin_walled_stiffness(section)
     assert fe[1, 1] == pytest.approx(closed.stiffness[1, 1], rel=0.02)  # GJ, Bredt
@@ -88,7 +89,7 @@ def test_planform_to_contour_turns_bend_twist_into_extension_twist(case, default
     (the mesh is not exactly symmetric about the chord, and the solve's round-off bound is 8e-6): 1e-4
     lies far above them and far below a real coupling."""
     planform = default_properties.stiffness_about(default_properties.shear_center)
-    contour_properties = analyze(section_from_case(case, angle_reference=AngleReference.CONTOUR), case.section_mesh)
+    contour_properties = analyze(section_from_case(case, angle_reference=AngleReference.CONTOUR), SectionMeshSettings())
     contour = contour_properties.stiffness_about(contour_properties.shear_center)
     assert abs(_coupling(planform, 3, 4)) > 0.3
     assert abs(_coupling(planform, 0, 3)) < 1e-4
@@ -113,7 +114,7 @@ def test_default_lay_up_bends_up_and_twists_nose_up(case, default_properties, wa
     mirrored = Laminate(tuple(Ply(p.material, p.thickness, -p.angle_deg) for p in laminate.plies), "mirrored")
     section = section_from_case(case)
     mirrored_section = type(section)(section.contour, Skin((SkinRegion(mirrored),)), section.core, "mirrored")
-    flipped = analyze(mirrored_section, case.section_mesh)
+    flipped = analyze(mirrored_section, SectionMeshSettings())
     assert flipped.compliance[3, 4] == pytest.approx(-compliance[3, 4], rel=warping_round_off)
 
 
@@ -125,7 +126,7 @@ def test_default_case_mesh_convergence(case) -> None:
     """
     values = []
     for factor in (0.5, 1.0, 2.0):
-        properties = analyze(section_from_case(case), case.section_mesh.refined(factor))
+        properties = analyze(section_from_case(case), SectionMeshSettings().refined(factor))
         stiffness = properties.stiffness_about(properties.shear_center)
         values.append(
             [
@@ -158,7 +159,7 @@ def test_default_case_mass_and_area_against_the_thin_wall_bookkeeping(case, defa
 
 def test_trailing_edge_wedge_rule_is_recorded(case) -> None:
     """The sharp trailing edge gets the wedge rule: the stacks meet a few mm before the TE (2.37 mm)."""
-    mesh = mesh_section(section_from_case(case), case.section_mesh)
+    mesh = mesh_section(section_from_case(case), SectionMeshSettings())
     (corner,) = mesh.info["sharp_corners"]
     assert corner["apex_m"] == pytest.approx([case.foil.chord, 0.0], abs=16 * EPS * case.foil.chord)  # a few roundings
     thickness = case.skin.thickness
@@ -197,8 +198,7 @@ def test_case_section_properties_is_the_corrected_analysis_the_beam_uses(
     case, default_properties, warping_round_off
 ) -> None:
     """A second analysis of the same mesh: equal to the round-off of the solve (module doc)."""
-    corrected_case = case.replaced(beam=case.beam.__class__(k45_scale=0.74))
-    properties = case_section_properties(corrected_case)
+    properties = case_section_properties(case, k45_scale=0.74)
     assert properties.info["k45_scale"] == 0.74
     expected = bend_twist_corrected(default_properties, 0.74)
     scale = np.sqrt(np.outer(np.diag(expected.compliance), np.diag(expected.compliance)))

@@ -73,7 +73,7 @@ def test_core_conforms_to_the_skin_and_the_mesh_has_no_orphan_or_duplicate_nodes
     """Default foil: every interior edge is shared by exactly two elements (no hanging nodes at the
     skin/core interface) and the only free edges are those of the outer contour."""
     case = load_case()
-    mesh = mesh_section(section_from_case(case), case.section_mesh)
+    mesh = mesh_section(section_from_case(case), SectionMeshSettings())
     assert mesh_quality_errors(mesh) == []
     counts = _edges(mesh)
     assert max(counts.values()) == 2
@@ -91,7 +91,7 @@ def test_core_conforms_to_the_skin_and_the_mesh_has_no_orphan_or_duplicate_nodes
 def test_hollow_section_without_core_keeps_the_skin_only() -> None:
     """Skin-only foil: the mesh area is the skin's, and no element carries the core label."""
     case = load_case()
-    mesh = mesh_section(section_from_case(case, include_core=False), case.section_mesh)
+    mesh = mesh_section(section_from_case(case, include_core=False), SectionMeshSettings())
     assert mesh_quality_errors(mesh) == []
     assert all(np.all(group.labels > 0) for group in mesh.groups)
     assert mesh.area == pytest.approx(case.skin.thickness * case.profile(0.0, 800).perimeter, rel=0.02)

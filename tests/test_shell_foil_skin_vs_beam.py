@@ -22,14 +22,12 @@ both ends is not what the beam's root end compliance represents (that covers the
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 
 from beam1d import beam_from_case, mid_chord_point, named_loads, solve_linear, tip_response
 from beam1d.section import analyze, section_from_case
-from beam1d.settings import BeamClamp
+from beam1d.settings import BeamClamp, BeamSettings, SectionMeshSettings
 from fem3d.shells import (
     assemble_shell_stiffness,
     element_frames,
@@ -47,9 +45,9 @@ CHORD_FRACTION = 0.25
 @pytest.fixture(scope="module")
 def beam_tip():
     case = load_case("ifremer-naca0015")
-    section = analyze(section_from_case(case, include_core=False), case.section_mesh)
-    skin_only = case.replaced(core=None, beam=dataclasses.replace(case.beam, clamp=BeamClamp.FREE_WARPING))
-    model = beam_from_case(skin_only, sections=section, k45_scale=1.0)
+    section = analyze(section_from_case(case, include_core=False), SectionMeshSettings())
+    skin_only = case.replaced(core=None)
+    model = beam_from_case(skin_only, BeamSettings(clamp=BeamClamp.FREE_WARPING), sections=section, k45_scale=1.0)
     loads = named_loads(model, skin_only, parse_load(f"tip-force:1@{CHORD_FRACTION}"))
     span = case.foil.span
     response = tip_response(solve_linear(model, loads), mid_chord_point(case, span))

@@ -11,8 +11,9 @@ import dataclasses
 
 import pytest
 
-from coupling.fsi import StructureKind
+from coupling.interfaces import StructuralModelKind
 from foilfsi.cli import build_parser, main
+from foilfsi.setup import load_setup
 from foilfsi.sweeps import (
     Sweep,
     case_key,
@@ -23,16 +24,17 @@ from foilfsi.sweeps import (
     with_layup_angle,
 )
 from foiltools.errors import InputError
-from hydrofoil import laminate_stiffness, load_case
+from hydrofoil import laminate_stiffness
 from round_off import EPS
 from sweep_functions import failing_above_three_degrees, laminate_case
 
-CASE = load_case()
+SETUP = load_setup()
+CASE = SETUP.case
 
 
 def test_default_sweep_is_the_papers_campaign() -> None:
     """9 angles x 2 speeds x 4 depths = 72 cases (paper §4), unique stable names, in the paper's order."""
-    cases = sweep_cases(default_sweep(CASE))
+    cases = sweep_cases(default_sweep(SETUP))
     assert len(cases) == 72
     assert len({case.name for case in cases}) == 72
     assert [case.index for case in cases] == list(range(72))
@@ -42,14 +44,14 @@ def test_default_sweep_is_the_papers_campaign() -> None:
     assert cases[-1].name == "1d_U1.2_hc2.76_a+4"
     condition = cases[-1].condition
     assert condition.depth == pytest.approx(2.76 * 0.25) and condition.speed == 1.2 and condition.alpha_deg == 4.0
-    again = sweep_cases(default_sweep(load_case()))
+    again = sweep_cases(default_sweep(load_setup()))
     assert [c.name for c in again] == [c.name for c in cases]
     assert [case_key(c, laminate_case) for c in again] == [case_key(c, laminate_case) for c in cases]
 
 
 def test_layup_sweep_names_and_modified_copies() -> None:
     """Lay-up angles multiply the cases; each case carries its own modified copy, the base is untouched."""
-    sweep = Sweep(CASE, (0.0, 4.0), (0.8,), (2.76,), StructureKind.FOIL3D, (-30.0, 0.0, 15.5))
+    sweep = Sweep(SETUP, (0.0, 4.0), (0.8,), (2.76,), StructuralModelKind.FOIL3D, (-30.0, 0.0, 15.5))
     cases = sweep_cases(sweep)
     assert sweep.size == len(cases) == 6
     assert [c.name for c in cases[:2]] == ["3d_U0.8_hc2.76_a+0_ply-30", "3d_U0.8_hc2.76_a+4_ply-30"]
@@ -81,17 +83,19 @@ def test_layup_angle_flips_bend_twist_term() -> None:
 
 def test_case_key_tracks_every_input() -> None:
     """Same inputs give the same key; a changed setting, lay-up, parameter or function gives another."""
-    base = sweep_cases(Sweep(CASE, (4.0,), (0.8,), (2.76,)))[0]
+    base = sweep_cases(Sweep(SETUP, (4.0,), (0.8,), (2.76,)))[0]
     key = case_key(base, laminate_case)
-    relabelled = dataclasses.replace(base, case=CASE.replaced(source="/elsewhere/copy.toml"), index=7, name="x")
+    relabelled = dataclasses.replace(
+        base, setup=SETUP.replaced(case=CASE.replaced(source="/elsewhere/copy.toml")), index=7, name="x"
+    )
     assert case_key(relabelled, laminate_case) == key
     changes = {
         "coupling setting": dataclasses.replace(
-            base, case=CASE.replaced(coupling=dataclasses.replace(CASE.coupling, eps_force=0.001))
+            base, setup=SETUP.replaced(coupling=dataclasses.replace(SETUP.coupling, eps_force=0.001))
         ),
-        "lay-up": dataclasses.replace(base, case=with_layup_angle(CASE, -29.0)),
+        "lay-up": dataclasses.replace(base, setup=SETUP.replaced(case=with_layup_angle(CASE, -29.0))),
         "angle": dataclasses.replace(base, alpha_deg=3.0),
-        "model": dataclasses.replace(base, model=StructureKind.FOIL3D),
+        "model": dataclasses.replace(base, model=StructuralModelKind.FOIL3D),
     }
     keys = {name: case_key(changed, laminate_case) for name, changed in changes.items()}
     keys["function"] = case_key(base, failing_above_three_degrees)
@@ -167,8 +171,8 @@ def test_cli_bad_values_exit_2_with_one_line(arguments: list[str], option: str, 
 
 def test_sweep_rejects_bad_definitions() -> None:
     with pytest.raises(InputError, match="repeated value 4"):
-        Sweep(CASE, (4.0, 4.0), (0.8,), (2.76,))
+        Sweep(SETUP, (4.0, 4.0), (0.8,), (2.76,))
     with pytest.raises(InputError, match=r"sweep.depth_ratios"):
-        Sweep(CASE, (4.0,), (0.8,), (0.07,))
+        Sweep(SETUP, (4.0,), (0.8,), (0.07,))
     with pytest.raises(InputError, match=r"sweep.speeds"):
-        Sweep(CASE, (4.0,), (), (1.0,))
+        Sweep(SETUP, (4.0,), (), (1.0,))

@@ -24,8 +24,8 @@ import textwrap
 import time
 from pathlib import Path
 
+from foilfsi.setup import load_setup
 from foilfsi.sweeps import LocalClusterEngine, SerialEngine, Sweep, read_record, run_sweep
-from hydrofoil import load_case
 from sweep_functions import dying_once, grant_permits, permitted_laminate_case
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -35,11 +35,11 @@ DRIVER = textwrap.dedent(
     """
     import sys
     from foilfsi.sweeps import LocalClusterEngine, Sweep, run_sweep
-    from hydrofoil import load_case
+    from foilfsi.setup import load_setup
     from sweep_functions import permitted_laminate_case
 
     if __name__ == "__main__":
-        sweep = Sweep(load_case(), {alphas}, (0.8, 1.2), (2.76,), out_dir=sys.argv[1])
+        sweep = Sweep(load_setup(), {alphas}, (0.8, 1.2), (2.76,), out_dir=sys.argv[1])
         run_sweep(sweep, permitted_laminate_case, engine=LocalClusterEngine(workers=2), figures=False, progress=False)
     """
 )
@@ -100,7 +100,7 @@ def test_killed_worker_and_interrupted_sweep_lose_no_finished_case(tmp_path: Pat
 
     # The rerun runs serially (same records as the workers write; it saves a cluster start-up).
     monkeypatch.delenv("SWEEP_TEST_PERMITS", raising=False)
-    sweep = Sweep(load_case(), ALPHAS, (0.8, 1.2), (2.76,), out_dir=out)
+    sweep = Sweep(load_setup(), ALPHAS, (0.8, 1.2), (2.76,), out_dir=out)
     outcome = run_sweep(sweep, permitted_laminate_case, engine=SerialEngine(), figures=False)
     assert outcome.n_skipped == len(survivors)
     assert outcome.n_run == 2 * len(ALPHAS) - len(survivors)
@@ -112,7 +112,7 @@ def test_a_case_whose_worker_died_is_run_again_and_says_so(tmp_path: Path, monke
     """dask runs the task of a dead worker again on the restarted one: the record lists both attempts."""
     monkeypatch.setenv("SWEEP_TEST_MARKERS", str(tmp_path))
     monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(ROOT), str(ROOT / "tests")]))
-    sweep = Sweep(load_case(), (2.0, 4.0), (0.8,), (2.76,), out_dir=tmp_path / "out")
+    sweep = Sweep(load_setup(), (2.0, 4.0), (0.8,), (2.76,), out_dir=tmp_path / "out")
     outcome = run_sweep(sweep, dying_once, engine=LocalClusterEngine(workers=1), figures=False, progress=False)
     assert outcome.n_done == 2 and outcome.n_retried == 1
     retried = outcome.record("1d_U0.8_hc2.76_a+4")

@@ -15,6 +15,7 @@ from typing import Any
 
 import pytest
 
+from foilfsi.setup import load_setup
 from foilfsi.sweeps import (
     LocalClusterEngine,
     SerialEngine,
@@ -25,12 +26,12 @@ from foilfsi.sweeps import (
     worker_memory_limit,
 )
 from foilfsi.sweeps.fsi import run_fsi_case
-from hydrofoil import load_case
-from sweep_functions import cheap_fsi_case, failing_above_three_degrees
+from sweep_functions import cheap_fsi_setup, failing_above_three_degrees
 
 ROOT = Path(__file__).resolve().parents[1]
 
-CASE = load_case()
+SETUP = load_setup()
+CASE = SETUP.case
 
 
 def _physics(record: dict[str, Any]) -> dict[str, Any]:
@@ -46,10 +47,10 @@ def _physics(record: dict[str, Any]) -> dict[str, Any]:
 
 def test_local_cluster_matches_serial_with_failures(tmp_path: Path) -> None:
     """8 cases (2 lay-ups x 2 speeds x 2 angles), 2 failing: the cluster's records equal the serial ones."""
-    sweep = Sweep(CASE, (2.0, 4.0), (0.8, 1.2), (2.76,), layup_angles_deg=(-30.0, 10.0), out_dir=tmp_path / "dask")
+    sweep = Sweep(SETUP, (2.0, 4.0), (0.8, 1.2), (2.76,), layup_angles_deg=(-30.0, 10.0), out_dir=tmp_path / "dask")
     distributed = run_sweep(sweep, failing_above_three_degrees, engine=LocalClusterEngine(workers=2), figures=False)
     serial = run_sweep(
-        Sweep(CASE, (2.0, 4.0), (0.8, 1.2), (2.76,), layup_angles_deg=(-30.0, 10.0), out_dir=tmp_path / "serial"),
+        Sweep(SETUP, (2.0, 4.0), (0.8, 1.2), (2.76,), layup_angles_deg=(-30.0, 10.0), out_dir=tmp_path / "serial"),
         failing_above_three_degrees,
         engine=SerialEngine(),
         figures=False,
@@ -80,9 +81,9 @@ import sys, warnings
 warnings.simplefilter("ignore")
 from foilfsi.sweeps import SerialEngine, Sweep, run_sweep
 from foilfsi.sweeps.fsi import run_fsi_case
-from hydrofoil import load_case
-from sweep_functions import cheap_fsi_case
-run_sweep(Sweep(cheap_fsi_case(load_case()), (0.0, 4.0), (0.8, 1.2), (2.76,), out_dir=sys.argv[1]),
+from foilfsi.setup import load_setup
+from sweep_functions import cheap_fsi_setup
+run_sweep(Sweep(cheap_fsi_setup(load_setup()), (0.0, 4.0), (0.8, 1.2), (2.76,), out_dir=sys.argv[1]),
           run_fsi_case, engine=SerialEngine(), figures=False, progress=False)
 """
 
@@ -98,7 +99,7 @@ def test_real_1d_fsi_cases_on_a_local_cluster_match_serial(tmp_path: Path, headl
     the 15th digit and the BEM's iterative re-solves carry that to about 1e-9 in the forces.
     """
     distributed = run_sweep(
-        Sweep(cheap_fsi_case(CASE), (0.0, 4.0), (0.8, 1.2), (2.76,), out_dir=tmp_path / "dask"),
+        Sweep(cheap_fsi_setup(SETUP), (0.0, 4.0), (0.8, 1.2), (2.76,), out_dir=tmp_path / "dask"),
         run_fsi_case,
         engine=LocalClusterEngine(workers=2),
         figures=False,

@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 
 from foilfsi.cli import main
+from foilfsi.setup import load_setup
 from foilfsi.sweeps import (
     CaseState,
     LocalClusterEngine,
@@ -28,15 +29,16 @@ from foilfsi.sweeps import (
 )
 from foilfsi.sweeps.figures import figure_data, write_figures
 from foiltools.errors import InputError
-from hydrofoil import laminate_stiffness, load_case
+from hydrofoil import laminate_stiffness
 from round_off import EPS
 from sweep_functions import failing_above_three_degrees, laminate_case
 
-CASE = load_case()
+SETUP = load_setup()
+CASE = SETUP.case
 
 
 def _sweep(out: Path, **changes) -> Sweep:
-    return dataclasses.replace(Sweep(CASE, (2.0, 4.0), (0.8, 1.2), (1.0, 2.76), out_dir=out), **changes)
+    return dataclasses.replace(Sweep(SETUP, (2.0, 4.0), (0.8, 1.2), (1.0, 2.76), out_dir=out), **changes)
 
 
 def _files(out: Path) -> dict[str, bytes]:
@@ -76,12 +78,12 @@ def test_rerun_skips_finished_cases_and_retries_failed_ones(tmp_path: Path) -> N
 def test_changed_case_is_not_skipped(tmp_path: Path) -> None:
     """A changed setting changes every key: the stored results are stale and run again."""
     run_sweep(_sweep(tmp_path), laminate_case, engine=SerialEngine(), figures=False)
-    changed = CASE.replaced(coupling=dataclasses.replace(CASE.coupling, max_iterations=12))
-    outcome = run_sweep(_sweep(tmp_path, case=changed), laminate_case, engine=SerialEngine(), figures=False)
+    changed = SETUP.replaced(coupling=dataclasses.replace(SETUP.coupling, max_iterations=12))
+    outcome = run_sweep(_sweep(tmp_path, setup=changed), laminate_case, engine=SerialEngine(), figures=False)
     assert set(outcome.states_before) == {CaseState.CHANGED}
     assert outcome.n_run == 8 and outcome.n_done == 8
     # Another lay-up gives other names (new cases), and another function other keys.
-    other = run_sweep(_sweep(tmp_path, case=changed), failing_above_three_degrees, engine=SerialEngine(), figures=False)
+    other = run_sweep(_sweep(tmp_path, setup=changed), failing_above_three_degrees, engine=SerialEngine(), figures=False)
     assert set(other.states_before) == {CaseState.CHANGED}
 
 
@@ -132,7 +134,7 @@ def _synthetic_records(sweep: Sweep) -> list[dict]:
 
 def test_figures_plot_the_papers_series(tmp_path: Path) -> None:
     """Fig. 12 at the deepest h/c, Figs. 13-14 at alpha = 4 deg, the lay-up figure; failed cases leave gaps."""
-    sweep = Sweep(CASE, (-4.0, 0.0, 4.0), (0.8, 1.2), (0.5, 1.0, 2.76), layup_angles_deg=(-30.0, 0.0), out_dir=tmp_path)
+    sweep = Sweep(SETUP, (-4.0, 0.0, 4.0), (0.8, 1.2), (0.5, 1.0, 2.76), layup_angles_deg=(-30.0, 0.0), out_dir=tmp_path)
     cases, records = sweep_cases(sweep), _synthetic_records(sweep)
     figures = {f.file_name: f for f in figure_data(sweep, cases, records)}
     assert set(figures) == {"cl_alpha.png", "cl_depth.png", "deformation_depth.png", "layup.png"}
@@ -159,7 +161,7 @@ def test_figures_plot_the_papers_series(tmp_path: Path) -> None:
 
 
 def test_figures_need_two_values_and_the_quantities(tmp_path: Path) -> None:
-    sweep = Sweep(CASE, (4.0,), (0.8,), (1.0, 2.76), out_dir=tmp_path)
+    sweep = Sweep(SETUP, (4.0,), (0.8,), (1.0, 2.76), out_dir=tmp_path)
     cases = sweep_cases(sweep)
     plain = [{"status": "done", "result": {"d11": 1.0}} for _ in cases]
     assert figure_data(sweep, cases, plain) == ()

@@ -20,8 +20,8 @@ from pathlib import Path
 import pytest
 
 from foilfsi.cli import main
+from foilfsi.setup import load_setup
 from foilfsi.sweeps import SerialEngine, Sweep, run_sweep
-from hydrofoil import load_case
 from sweep_functions import laminate_case
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -85,7 +85,7 @@ def test_sweep_on_a_separate_scheduler_and_worker(scheduler, tmp_path: Path, cap
     assert (outcome["n_cases"], outcome["done"], outcome["failed"]) == (4, 4, 0)
     assert outcome["engine"] == f"dask scheduler at {address}"
     serial = run_sweep(
-        Sweep(load_case(), (0.0, 4.0), (0.8,), (1.0, 2.76), out_dir=tmp_path / "serial"),
+        Sweep(load_setup(), (0.0, 4.0), (0.8,), (1.0, 2.76), out_dir=tmp_path / "serial"),
         laminate_case,
         engine=SerialEngine(),
         figures=False,
