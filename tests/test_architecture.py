@@ -13,6 +13,7 @@ from __future__ import annotations
 import ast
 import subprocess
 import sys
+from collections.abc import Mapping
 from pathlib import Path
 
 import pytest
@@ -60,6 +61,29 @@ def _imports(path: Path) -> set[str]:
             names.add(node.module)
             names.update(f"{node.module}.{alias.name}" for alias in node.names)
     return names
+
+
+def _module_imports(path: Path, modules: Mapping[str, Path]) -> set[str]:
+    """The modules among ``modules`` that a file imports, anywhere in it: ``from a.b import c`` is the
+    module a.b.c when there is one (a submodule imported from its package), else a.b."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    found: set[str] = set()
+
+    def add(name: str) -> None:
+        while name and name not in modules:
+            name = name.rpartition(".")[0]
+        if name:
+            found.add(name)
+
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                add(alias.name)
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            for alias in node.names:
+                submodule = f"{node.module}.{alias.name}"
+                add(submodule if submodule in modules else node.module)
+    return found
 
 
 def _top_levels(path: Path) -> set[str]:
@@ -133,16 +157,7 @@ def test_no_import_cycle_inside_a_package(package: str) -> None:
     itself (``from coupling import X``) therefore closes a cycle through the ``__init__``.
     """
     modules = {_module_name(path): path for path in _python_files(package)}
-    graph: dict[str, set[str]] = {}
-    for name, path in modules.items():
-        targets = set()
-        for imported in _imports(path):
-            # ``from a.b import c``: the module a.b.c if it exists, else a.b
-            while imported and imported not in modules:
-                imported = imported.rpartition(".")[0]
-            if imported and imported != name:
-                targets.add(imported)
-        graph[name] = targets
+    graph = {name: _module_imports(path, modules) - {name} for name, path in modules.items()}
     cycles = _cycles(graph)
     assert not cycles, "import cycles: " + "; ".join(" <-> ".join(cycle) for cycle in cycles)
 
