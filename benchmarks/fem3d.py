@@ -9,7 +9,7 @@
    10-node tetrahedra against DOFs; errors against the Richardson value of the TET10 levels.
 3. **Solvers**: factorisation + solve time and peak memory of each direct solver that imports here, on
    the medium (and, without ``--quick``, fine) system, each in a fresh process.
-4. **3D vs 1D** (when `foilfsi.structure1d` is available): station displacement, twist and bend-twist
+4. **3D vs 1D** (when `foilfsi.structural_models` is available): station displacement, twist and bend-twist
    ratio of the linear beam against the comparison level, and the 3D-over-1D solve time ratio measured
    in this run.
 5. **End effects** (medium level): the 3D section compliance (S44, S45, S55) extracted from pure tip
@@ -289,19 +289,22 @@ def membrane_check(setup: Any) -> list[dict[str, Any]]:
 
 def comparison_1d(setup: Any) -> dict[str, Any] | None:
     """The linear beam's station results and times, or None when the beam is not available."""
-    if importlib.util.find_spec("foilfsi.structure1d") is None:
+    if importlib.util.find_spec("foilfsi.structural_models") is None:
         return None
-    from foilfsi.structure1d import solve_structure
+    from fem3d.settings import MeshLevel
+    from foilfsi.structural_models import BeamFamily
     from hydrofoil import parse_load
 
     linear = setup.replaced(beam=dataclasses.replace(setup.beam, nonlinear=False))
+    beam = BeamFamily()
+    built = beam.build(linear, MeshLevel.COARSE)  # the beam has no mesh level
     out = {}
     for name in LOADS:
-        record = solve_structure(linear, parse_load(name))
+        result, _ = beam.structure_result(linear, built, parse_load(name))
         out[name] = {
-            "vertical_displacement_m": record["station"]["vertical_displacement_m"],
-            "twist_deg": record["station"]["twist_deg"],
-            "time_s": record["time_s"],
+            "vertical_displacement_m": result.station_vertical_displacement,
+            "twist_deg": result.station_twist_deg,
+            "time_s": dict(result.time_s),
         }
     return out
 
@@ -400,7 +403,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     # 4. 3D vs 1D
     beam = comparison_1d(setup)
     if beam is None:
-        print("3D vs 1D: foilfsi.structure1d is not available in this tree")
+        print("3D vs 1D: foilfsi.structural_models is not available in this tree")
     else:
         ratios = {}
         for load in LOADS:
@@ -422,7 +425,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         report.extra["beam_1d"] = beam
         report.extra["ratios_3d_over_1d"] = ratios
         one_solve = np.mean([beam[load]["time_s"]["assemble"] + beam[load]["time_s"]["solve"] for load in LOADS])
-        one_total = np.mean([beam[load]["time_s"]["total"] for load in LOADS])
+        # from nothing: the section stage and the beam's build, then one solve
+        stages = ("section", "clamp", "build", "solve")
+        one_total = np.mean([sum(beam[load]["time_s"][stage] for stage in stages) for load in LOADS])
         three_times = comparison["time_s"]
         three_solve = three_times["assemble"] + three_times["solve_one"]
         three_total = three_times["mesh"] + three_solve

@@ -16,7 +16,8 @@ listed, not errors), strings and booleans must be equal and numbers equal within
 about 1e-9 in the forces), except for what depends on when and where a run happened: timings,
 speed-ups and time ratios, memory, versions, paths, process ids and dates (`IGNORED`), and the sweep
 cases' input keys (hashes that include the qualified names of the settings classes); numbers below
-`ROUND_OFF` on both sides count as equal. It prints the
+`ROUND_OFF` on both sides count as equal; the changes made on purpose (`DELIBERATE`, each with its
+before and after values and its reason) are listed apart and do not count as differences. It prints the
 differences and, as its last line, one JSON object ``{"benchmark": "json_contract", ...}`` whose
 ``ratios.identical`` is 1 when nothing differs. Exit code 1 when something differs.
 """
@@ -37,11 +38,30 @@ from typing import Any
 
 # Key names (or key-path fragments) whose values depend on the run, not on the physics.
 IGNORED = re.compile(
-    r"(^|\.)(time_s|wall_time_s|compute_wall_time_s|times?|durations?|speedup\w*|speed_up\w*|ratios|"
+    r"(^|\.)(time_s|wall_time_s|compute_wall_time_s|times?|durations?|speedup\w*|\w*_speedup\w*|speed_up\w*|ratios|"
     r"peak_memory_mb|memory\w*|versions|git_commit|foilfsi_version|out|files|figures_files|summary_csv|"
     r"figures|path|paths|vtu|recording|source|started_at|finished_at|worker|attempts|pid|host|engine|"
-    r"local_directory|execution|budget|timings?|\w*_time\w*|\w*_s_per_\w*|\w*per_minute\w*|key)(\.|\[|$)"
+    r"local_directory|execution|budget|timings?|time_breakdown\w*|\w*_time\w*|\w*_s_per_\w*|\w*per_minute\w*|key)(\.|\[|$)"
 )
+
+
+# Changes made on purpose, each with its before and after values and why; `diff` lists them apart.
+DELIBERATE = (
+    (
+        re.compile(r"(^|\.)n_dofs\.1d$|\.records\.1d\.n_dofs$"),
+        246,
+        240,
+        "issue 15: compare counted the beam's DOFs with the clamped root's 6 (structure and the 3D model count the "
+        "free ones); one record builder per model now gives 240 everywhere",
+    ),
+)
+
+
+def _deliberate(key: str, before: Any, after: Any) -> str | None:
+    for pattern, old, new, reason in DELIBERATE:
+        if pattern.search(key) and before == old and after == new:
+            return reason
+    return None
 
 
 def _bin(name: str) -> str:
@@ -168,7 +188,7 @@ def _same(before: Any, after: Any, rtol: float) -> bool:
 
 def diff(before_folder: Path, after_folder: Path, rtol: float) -> dict[str, Any]:
     """Every difference between two captures (see the module docstring)."""
-    missing_files, missing, changed, added = [], [], [], []
+    missing_files, missing, changed, added, deliberate = [], [], [], [], []
     compared = 0
     for path in sorted(before_folder.glob("*.json")):
         other = after_folder / path.name
@@ -183,7 +203,9 @@ def diff(before_folder: Path, after_folder: Path, rtol: float) -> dict[str, Any]
             if key not in after:
                 missing.append(f"{path.stem}: {key}")
             elif not _same(value, after[key], rtol):
-                changed.append(f"{path.stem}: {key}: {value!r} -> {after[key]!r}")
+                reason = _deliberate(key, value, after[key])
+                line = f"{path.stem}: {key}: {value!r} -> {after[key]!r}"
+                (deliberate if reason else changed).append(f"{line} ({reason})" if reason else line)
             compared += 1
         added += [f"{path.stem}: {key}" for key in after if key not in before and not IGNORED.search(key)]
     return {
@@ -191,6 +213,7 @@ def diff(before_folder: Path, after_folder: Path, rtol: float) -> dict[str, Any]
         "missing_keys": missing,
         "changed": changed,
         "added": added,
+        "deliberate": deliberate,
         "compared": compared,
     }
 
@@ -212,7 +235,7 @@ def main(argv: list[str] | None = None) -> int:
         capture(args.folder, args.quick, set(args.only.split(",")) if args.only else None)
         return 0
     result = diff(args.before, args.after, args.rtol)
-    for kind in ("missing_files", "missing_keys", "changed"):
+    for kind in ("deliberate", "missing_files", "missing_keys", "changed"):
         for line in result[kind][:200]:
             print(f"{kind}: {line}")
     identical = not (result["missing_files"] or result["missing_keys"] or result["changed"])
@@ -224,6 +247,7 @@ def main(argv: list[str] | None = None) -> int:
         "peak_memory_mb": 0.0,
         "compared_values": result["compared"],
         "differences": len(result["changed"]),
+        "deliberate_changes": len(result["deliberate"]),
         "missing_keys": len(result["missing_keys"]) + len(result["missing_files"]),
         "added_keys": len(result["added"]),
     }

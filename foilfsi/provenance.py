@@ -25,8 +25,8 @@ def software_versions() -> dict[str, str]:
             versions[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
             versions[name] = "not installed"
-    root = Path(__file__).resolve().parents[2]
-    if (root.parent / ".git").exists() or (root / ".git").exists():
+    root = Path(__file__).resolve().parents[1]  # the checkout's root, which holds the packages (flat layout)
+    if (root / ".git").exists():
         try:
             commit = subprocess.run(
                 ["git", "-C", str(root), "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=5

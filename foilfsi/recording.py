@@ -629,7 +629,7 @@ def record_fsi(
     properties
         Recording properties, e.g. ``{"case": ..., "settings": ..., "versions": ...}``.
     fields
-        Optional geometry (m), e.g. `foilfsi.studies.comparison.ModelFields.as_record_fields()`:
+        Optional geometry (m), e.g. `foilfsi.studies.comparison.ModelFields.as_recording_fields()`:
         ``"surface"``: {``vertices`` (n, 3), ``triangles`` (m, 3), ``displacement`` (n, 3)} the deformed
         structure surface (3D skin or 1D reconstructed surface), foil frame;
         ``"centreline"``: (k, 3) deformed beam line, foil frame;

@@ -13,11 +13,12 @@ from collections.abc import Sequence
 
 from beam1d.settings import BeamClamp, SectionMeshSettings
 from bem.settings import FreeSurfaceModel
+from coupling.interfaces import StructuralModelKind
 from fem3d.settings import MeshLevel
 from foilfsi.setup import CaseSetup
 from foiltools.machine import SizeEstimate, check_fits
 
-__all__ = ["beam_estimates", "check_run", "check_section_levels"]
+__all__ = ["beam_estimates", "check_run", "check_section_levels", "model_estimates"]
 
 
 def beam_estimates(setup: CaseSetup) -> list[SizeEstimate]:
@@ -48,8 +49,7 @@ def check_section_levels(setup: CaseSetup, levels: Sequence[SectionMeshSettings]
 def check_run(
     setup: CaseSetup,
     *,
-    beam: bool = False,
-    fem3d_levels: Sequence[MeshLevel] = (),
+    models: Sequence[tuple[StructuralModelKind, MeshLevel | None]] = (),
     flow: FreeSurfaceModel | None = None,
     flow_case: CaseSetup | None = None,
     available_bytes: int | None = None,
@@ -61,10 +61,9 @@ def check_run(
     ----------
     setup
         The case and its settings.
-    beam
-        The run builds the 1D beam (section analysis, clamp prism).
-    fem3d_levels
-        The 3D model's levels the run builds (one at a time).
+    models
+        The structural models the run builds, as (kind, 3D mesh level) pairs (`model_estimates`): the
+        3D models are held while the beam's stages run one after the other.
     flow
         The free-surface model of the panel system the run builds, or None for none.
     flow_case
@@ -78,15 +77,39 @@ def check_run(
         From `foiltools.machine.check_fits`, naming the case keys of the model that does not fit.
     """
     from bem import estimate_flow_problem
-    from fem3d import estimate_foil_model
 
     panels = flow_case or setup
     held = [] if flow is None else [estimate_flow_problem(panels.case, flow, panels.bem, panels.free_surface)]
-    structures = [estimate_foil_model(setup.case, level, settings=setup.fem3d) for level in fem3d_levels]
-    stages = beam_estimates(setup) if beam else []
-    groups = [[*held, structure] for structure in structures] or [held]
+    held_structures: list[SizeEstimate] = []
+    stages: list[SizeEstimate] = []
+    for kind, level in models:
+        kept, passing = model_estimates(setup, kind, level)
+        held_structures += kept
+        stages += passing
+    groups = [[*held, structure] for structure in held_structures] or [held]
     for group in groups:
         for stage in stages:
             check_fits([*group, stage], available_bytes, where=where)
         if not stages:
             check_fits(group, available_bytes, where=where)
+
+
+def model_estimates(
+    setup: CaseSetup, kind: StructuralModelKind, level: MeshLevel | None
+) -> tuple[list[SizeEstimate], list[SizeEstimate]]:
+    """What a structural model holds while it lives, and the stages it passes through while it is built."""
+    return _ESTIMATES[kind](setup, level)
+
+
+def _beam_estimates(setup: CaseSetup, level: MeshLevel | None) -> tuple[list[SizeEstimate], list[SizeEstimate]]:
+    del level
+    return [], beam_estimates(setup)
+
+
+def _foil_estimates(setup: CaseSetup, level: MeshLevel | None) -> tuple[list[SizeEstimate], list[SizeEstimate]]:
+    from fem3d import estimate_foil_model
+
+    return [estimate_foil_model(setup.case, level or setup.fem3d.level, settings=setup.fem3d)], []
+
+
+_ESTIMATES = {StructuralModelKind.BEAM: _beam_estimates, StructuralModelKind.FOIL3D: _foil_estimates}

@@ -6,6 +6,7 @@ are re-exported here for convenience.
 """
 
 from foiltools.errors import ConvergenceError, FoilfsiError, InputError
+from hydrofoil.bend_twist import BendTwistFit, fit_bend_twist
 from hydrofoil.case import (
     DEFAULT_CASE,
     Case,
@@ -43,6 +44,7 @@ from hydrofoil.properties import SectionSummary, net_upward_force, section_summa
 __all__ = [
     "DEFAULT_CASE",
     "AngleReference",
+    "BendTwistFit",
     "Case",
     "ConditionMatrix",
     "ConvergenceError",
@@ -65,6 +67,7 @@ __all__ = [
     "Water",
     "bond_matrix",
     "embedded_case_names",
+    "fit_bend_twist",
     "isotropic_material",
     "laminate_stiffness",
     "load_case",

@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 
 from foilfsi.studies.compare import OUTPUT_NAMES
-from foilfsi.studies.comparison import bend_twist_ratio
 
 
 def test_every_file_is_written(reduced_compare: tuple[Path, dict]) -> None:
@@ -74,7 +73,8 @@ def test_differences_and_speedups_follow_from_the_records(reduced_compare: tuple
     fsi = data["fsi"]
     for model in ("1d", "3d"):
         series = fsi["series"][model]
-        expected = bend_twist_ratio(series["vertical_displacement_m"], series["twist_deg"])["beta_deg_per_m"]
+        # the least-squares slope, computed here from the stored series (not by the code under test)
+        expected = np.polyfit(series["vertical_displacement_m"], series["twist_deg"], 1)[0]
         assert fsi["bend_twist_ratio"][model]["beta_deg_per_m"] == pytest.approx(expected)
     for row in fsi["common_angles"]:
         assert row["relative_difference"]["cl"] == pytest.approx(

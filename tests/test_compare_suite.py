@@ -9,6 +9,8 @@ from pathlib import Path
 import pytest
 
 from foilfsi.studies import suite
+from foilfsi.studies.compare.analysis import FsiComparison, FsiRow, StructureComparison
+from foilfsi.studies.compare.outcomes import PerModel
 from hydrofoil import laminate_stiffness, load_case
 from round_off import EPS
 
@@ -37,51 +39,66 @@ def test_suite_cases_are_embedded_and_differ_as_documented() -> None:
     assert cases["naca0015-tapered"].foil.tip_chord_ratio == 0.5
 
 
-def _entry(w1: float, w3: float, t1: float, t3: float) -> dict:
-    return {
-        "values": {
-            "station_vertical_displacement_m": {"1d": w1, "3d": w3},
-            "station_twist_deg": {"1d": t1, "3d": t3},
-        }
-    }
+def _entry(load: str, w1: float, w3: float, t1: float, t3: float) -> StructureComparison:
+    """A structural comparison with the station values the verdict reads (the rest is not used)."""
+    nothing = PerModel(math.nan, math.nan)
+    return StructureComparison(
+        load=load,
+        station_y=1.19,
+        station_vertical_displacement=PerModel(w1, w3),
+        station_twist_deg=PerModel(t1, t3),
+        tip_vertical_displacement=nothing,
+        tip_twist_deg=nothing,
+        time_s=nothing,
+        n_dofs=PerModel(0, 0),
+        spanwise=None,  # type: ignore[arg-type]
+        records=None,  # type: ignore[arg-type]
+    )
 
 
-def _fsi(w1: float, w3: float, t1: float, t3: float, cl: float = 0.0) -> dict:
-    return {
-        "common_angles": [{"vertical_displacement_m": {"1d": w1, "3d": w3}, "twist_deg": {"1d": t1, "3d": t3}}],
-        "worst_relative_difference": {"cl": cl},
-    }
+def _fsi(w1: float, w3: float, t1: float, t3: float) -> FsiComparison:
+    """One FSI angle with these relative station responses and equal C_L."""
+    nothing = PerModel(math.nan, math.nan)
+    row = FsiRow(
+        alpha_deg=4.0,
+        vertical_displacement=PerModel(w1, w3),
+        twist_deg=PerModel(t1, t3),
+        cl=PerModel(0.5, 0.5),
+        iterations=PerModel(4, 4),
+        time_s=nothing,
+        structure_time_s=nothing,
+        largest_response=(abs(w3), abs(t3)),
+    )
+    return FsiComparison(series=None, rows=(row,), structure_setup_s=nothing, runs=None)  # type: ignore[arg-type]
 
 
 def test_verdict_normalises_by_the_case_scale() -> None:
     """Structure: |1D - 3D| over the largest 3D response of the loads; a near-zero twist does not explode."""
-    loads = {
-        "reference": _entry(0.0210, 0.0200, -0.100, 0.019),  # uncoupled lay-up: buoyancy barely twists it
-        "tip-torque:5": _entry(0.001, 0.001, 1.20, 1.14),
-    }
+    loads = (
+        _entry("reference", 0.0210, 0.0200, -0.100, 0.019),  # uncoupled lay-up: buoyancy barely twists it
+        _entry("tip-torque:5", 0.001, 0.001, 1.20, 1.14),
+    )
     result = suite.verdict(loads, None)
-    measures = result["measures"]
-    assert measures["scale"]["twist"] == pytest.approx(1.14)
-    assert measures["structure"]["twist"] == (pytest.approx(0.119 / 1.14), "reference")
-    assert measures["structure"]["vertical_displacement"][0] == pytest.approx(0.001 / 0.020)
-    assert result["verdict"] == "not good enough" and result["worst_at"] == "station twist under reference"
+    measures = result.measures
+    assert measures.scale["twist"] == pytest.approx(1.14)
+    assert measures.structure["twist"] == (pytest.approx(0.119 / 1.14), "reference")
+    assert measures.structure["vertical_displacement"][0] == pytest.approx(0.001 / 0.020)
+    assert result.label == "not good enough" and result.worst_at == "station twist under reference"
 
 
 def test_verdict_thresholds_and_the_fsi_floor() -> None:
-    loads = {"tip-force:100@0.25": _entry(0.102, 0.100, 6.2, 6.0)}  # 2 % and 3.3 % of the scale
-    assert suite.verdict(loads, None)["verdict"] == "good"
+    loads = (_entry("tip-force:100@0.25", 0.102, 0.100, 6.2, 6.0),)  # 2 % and 3.3 % of the scale
+    assert suite.verdict(loads, None).label == "good"
     # FSI relative to its own response (0.052 vs 0.050: 4 %; twist 1.25 vs 1.16: 7.8 %): marginal
     marginal = suite.verdict(loads, _fsi(0.052, 0.050, 1.25, 1.16))
-    assert marginal["verdict"] == "marginal" and marginal["worst_at"] == "FSI station twist"
+    assert marginal.label == "marginal" and marginal.worst_at == "FSI station twist"
     # a tiny FSI twist (0.04 deg, under 10 % of the 6 deg scale) is compared against the floor 0.6 deg
     floored = suite.verdict(loads, _fsi(0.052, 0.050, 0.046, 0.040))
-    assert floored["measures"]["fsi"]["twist"] == pytest.approx(0.006 / 0.6)
+    assert floored.measures.fsi["twist"] == pytest.approx(0.006 / 0.6)
     # and against 0.1 deg when the case's scale is small too (a torsion-stiff lay-up)
-    stiff = {"tip-torque:5": _entry(0.001, 0.001, 0.40, 0.39)}
-    assert suite.verdict(stiff, _fsi(0.05, 0.05, 0.040, 0.035))["measures"]["fsi"]["twist"] == pytest.approx(0.05)
-    assert (
-        suite.verdict({"reference": _entry(math.nan, math.nan, math.nan, math.nan)}, None)["verdict"] == "not compared"
-    )
+    stiff = (_entry("tip-torque:5", 0.001, 0.001, 0.40, 0.39),)
+    assert suite.verdict(stiff, _fsi(0.05, 0.05, 0.040, 0.035)).measures.fsi["twist"] == pytest.approx(0.05)
+    assert suite.verdict((_entry("reference", math.nan, math.nan, math.nan, math.nan),), None).label == "not compared"
 
 
 def test_one_case_suite_run_writes_the_summary(tmp_path: Path, headless_viewer) -> None:
@@ -93,7 +110,7 @@ def test_one_case_suite_run_writes_the_summary(tmp_path: Path, headless_viewer) 
     case_file = reduced_case_file(tmp_path)
     out = tmp_path / "suite"
     out.mkdir()
-    data = suite.run_suite(out, quick=True, cases=[str(case_file)])
+    run = suite.run_suite(out, quick=True, cases=[str(case_file)])
     assert {p.name for p in out.iterdir()} >= {"suite.json", "suite.md", "suite.rrd", "stages", "vtu"}
     stored = json.loads((out / "suite.json").read_text())
     (row,) = stored["summary"]["rows"]
@@ -106,5 +123,5 @@ def test_one_case_suite_run_writes_the_summary(tmp_path: Path, headless_viewer) 
         out / "suite.rrd", "/summary/worst_difference_pct/station_displacement", "BarChart:values"
     )
     assert values[0] == pytest.approx(100 * row["worst_station_displacement"])
-    assert data["cases"]["reduced-naca0015"]["fsi_alpha_deg"] == [4.0]
+    assert stored["cases"]["reduced-naca0015"]["fsi_alpha_deg"] == [4.0] == list(run.result.cases[0].angles)
     assert_opens_in_the_viewer(headless_viewer, out / "suite.rrd", tmp_path / "suite.png")

@@ -23,6 +23,7 @@ from pathlib import Path
 import pytest
 
 from beam1d.settings import SectionMeshSettings
+from coupling.interfaces import StructuralModelKind
 from fem3d.settings import Fem3dSettings, MeshLevel
 from foilfsi.cli import main
 from foilfsi.setup import load_setup
@@ -185,7 +186,8 @@ def test_the_default_case_fits_every_command() -> None:
 
     setup = load_setup()
     check_section_levels(setup, [setup.section_mesh.refined(factor) for factor in DEFAULT_FACTORS])
-    check_run(setup, beam=True, fem3d_levels=tuple(MeshLevel), flow=setup.bem.free_surface)
+    models = [(StructuralModelKind.BEAM, None)] + [(StructuralModelKind.FOIL3D, level) for level in MeshLevel]
+    check_run(setup, models=models, flow=setup.bem.free_surface)
 
 
 # --- the estimates against the meshes they predict ---------------------------------------------------

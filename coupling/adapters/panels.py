@@ -38,6 +38,8 @@ class PanelMethodFluid:
         Vertex indices of the panels (a triangle repeats a vertex).
     solves
         Number of solves so far.
+    last_result
+        The latest `bem.FlowResult` (its free-surface elevation, for a recording), or None.
     """
 
     def __init__(self, solver: Any, chord: float) -> None:
@@ -51,6 +53,7 @@ class PanelMethodFluid:
         self._reference_centers = self.condition.to_foil_frame(np.asarray(body.centres), self.chord)
         self._reference_areas = self.condition.vectors_to_foil_frame(np.asarray(body.normals) * body.areas[:, None])
         self.solves = 0
+        self.last_result: Any = None
 
     @property
     def reference_vertices(self) -> FloatArray:
@@ -74,6 +77,7 @@ class PanelMethodFluid:
             raise InputError("vertices", f"expected shape {self._reference.shape}, got {points.shape}")
         result = self.solver.solve(self.condition.to_flow_frame(points, self.chord))
         self.solves += 1
+        self.last_result = result
         return self.loads(result, points)
 
     def loads(self, result: Any, vertices: FloatArray) -> FluidLoads:

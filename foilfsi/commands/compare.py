@@ -1,7 +1,7 @@
 """``foilfsi compare``: the main job, the 1D beam against the 3D model on one case, or the benchmark suite.
 
-``foilfsi compare [--case CASE] [--quick] [--out DIR]`` runs `foilfsi.studies.compare.run_compare`;
-``foilfsi compare --suite [--quick] [--out DIR]`` runs `foilfsi.studies.suite.run_suite` over the
+``foilfsi compare [--case CASE] [--quick] [--out DIR]`` runs `foilfsi.studies.compare.run.run_compare`;
+``foilfsi compare --suite [--quick] [--out DIR]`` runs `foilfsi.studies.suite.run.run_suite` over the
 embedded suite cases. Both show their progress on stderr and write their files atomically, each
 stage's record as soon as it is finished.
 """
@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
             suite.prepare_output_folders(out)
             suite.clear_previous_outputs(out)
             with StageProgress(suite.stage_count(quick=args.quick), "compare --suite") as progress:
-                data = suite.run_suite(
+                suite_run = suite.run_suite(
                     out,
                     quick=args.quick,
                     progress=progress,
@@ -101,9 +101,11 @@ def run(args: argparse.Namespace) -> int:
                     fem3d_level=level,
                     alphas=alphas,
                 )
-        summary_text = suite.format_suite(data)
+        data = suite_run.as_record()
+        summary_text = suite.format_suite(suite_run.result, suite_run.files, suite_run.wall_time_s)
         recording = out / "suite.rrd"
     else:
+        from coupling.interfaces import StructuralModelKind
         from foilfsi.sizes import check_run
         from foilfsi.studies import compare
 
@@ -112,15 +114,15 @@ def run(args: argparse.Namespace) -> int:
             setup, quick=args.quick, fem3d_level=level, alphas_3d=alphas, alphas_1d=alphas
         )
         flow_setup = compare.coarse_flow(setup) if settings.coarse_flow else setup
-        check_run(
-            setup, beam=True, fem3d_levels=[settings.fem3d_level], flow=flow_setup.bem.free_surface, flow_case=flow_setup
-        )
+        models = [(kind, settings.fem3d_level) for kind in StructuralModelKind]
+        check_run(setup, models=models, flow=flow_setup.bem.free_surface, flow_case=flow_setup)
         with claimed_directory(args.out or "compare") as out:
             compare.prepare_output_folders(out)
             compare.clear_previous_outputs(out)
             with StageProgress(compare.stage_count(settings), f"compare {setup.name}") as progress:
-                data = compare.run_compare(setup, out, settings, progress=progress, record=not args.no_recording)
-        summary_text = compare.format_compare(data)
+                run = compare.run_compare(setup, out, settings, progress=progress, record=not args.no_recording)
+        data = run.as_record()
+        summary_text = compare.format_compare(run.comparison, run.files, run.wall_time_s)
         recording = out / "compare.rrd"
     if args.json:
         print_json(data["summary"] | {"files": data["files"], "out": str(out)})

@@ -53,13 +53,14 @@ def write_recording(study_name: str, setup: Any, record: dict[str, Any], out: Pa
 
 def _check_sizes(name: str, setup: Any, study: Any) -> None:
     """Refuse, before the first level, a study whose finest level would not fit (`foilfsi.sizes`)."""
+    from coupling.interfaces import StructuralModelKind
     from fem3d.settings import MeshLevel
     from foilfsi.sizes import check_run, check_section_levels
 
     if name == "section":
         check_section_levels(setup, [setup.section_mesh.refined(factor) for factor in study.DEFAULT_FACTORS])
     elif name == "fem3d":
-        check_run(setup, fem3d_levels=tuple(MeshLevel))
+        check_run(setup, models=[(StructuralModelKind.FOIL3D, level) for level in MeshLevel])
     else:
         for level_setup in study.levels_of(setup):
             check_run(level_setup, flow=level_setup.bem.free_surface)

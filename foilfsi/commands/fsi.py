@@ -118,10 +118,7 @@ def _inputs(args: argparse.Namespace, setup: Any) -> tuple[Any, Any, Any, Any]:
         setup = setup.replaced(beam=dataclasses.replace(setup.beam, k45_scale=args.k45_scale))
     kind = StructuralModelKind(args.model)
     level = MeshLevel(args.mesh) if args.mesh else None
-    if kind is StructuralModelKind.BEAM:
-        check_run(setup, beam=True, flow=setup.bem.free_surface)
-    else:
-        check_run(setup, fem3d_levels=[level or setup.fem3d.level], flow=setup.bem.free_surface)
+    check_run(setup, models=[(kind, level)], flow=setup.bem.free_surface)
     return setup, condition, kind, level
 
 
@@ -136,13 +133,13 @@ def _solve_and_report(
     if out is not None:  # keep what the recording needs: the fluid solves and the prepared structure
         import time
 
+        from foilfsi.observers import ObservedFluid, ObservedStructure
         from foilfsi.runs import prepared_fluid, prepared_structure
-        from foilfsi.studies.compare_models import RecordingFluid
 
         clock = time.perf_counter()
-        fluid = RecordingFluid(prepared_fluid(setup, condition))
+        fluid = ObservedFluid(prepared_fluid(setup, condition))
         fluid_time = time.perf_counter() - clock
-        structure = prepared_structure(setup, kind, fluid, level=level)
+        structure = ObservedStructure(prepared_structure(setup, kind, fluid, level=level))
 
     def progress(record: Any) -> None:  # live, on stderr, so that --json output stays one object
         print(
@@ -171,21 +168,21 @@ def _solve_and_report(
         raise
     record = result.as_dict()
     if out is not None:
+        from foilfsi.observers import coupled_run_fields
         from foilfsi.provenance import case_record, software_versions
         from foilfsi.recording import record_fsi
-        from foilfsi.studies.compare_models import fsi_fields
 
         # run_fsi prepared nothing itself: account the preparation as it would have (prepare_* keys)
         extra = {"prepare_fluid": fluid_time, **{f"prepare_{k}": v for k, v in structure.time_s.items()}}
         record["time_s"] = {**record["time_s"], **extra, "total": record["time_s"]["total"] + sum(extra.values())}
         write_json_atomically(out / f"fsi-{kind.value}.json", record)
-        fields, _ = fsi_fields(setup, kind.value, structure, fluid, result, level or setup.fem3d.level)
+        fields, _ = coupled_run_fields(setup, structure, fluid, result.iterations, level or setup.fem3d.level)
         record_fsi(
             record,
             out / f"fsi-{kind.value}.rrd",
             recording_id=f"fsi-{kind.value}-{setup.name}",
             properties={"case": case_record(setup.case), "condition": record["condition"], "versions": software_versions()},
-            fields=fields.as_record_fields(),
+            fields=fields.as_recording_fields(),
         )
     if args.json:
         print_json(record)

@@ -1,29 +1,29 @@
 """``foilfsi structure``: one structural model (1D beam or 3D FE) under a named load case.
 
-The solvers live in `foilfsi.structure1d` (beam1d) and `foilfsi.structure3d` (fem3d); each provides
-``solve_structure(case, load, *, mesh_level, vtu) -> dict`` returning the record of docs/cli.md:
-``{"model", "load", "station": {"y_m", "vertical_displacement_m", "twist_deg"},
-"tip": {"displacement_m": [ux, uy, uz], "twist_deg"}, "n_dofs", "time_s": {"mesh", "assemble", "solve",
-"total"}}`` (extra keys welcome).
+The model comes from `foilfsi.structural_models.family`: it is built from the case setup and solved
+under the load, and its `StructureResult` is printed, the record of docs/cli.md
+(``{"model", "load", "station": {"y_m", "vertical_displacement_m", "twist_deg", ...}, "tip":
+{"displacement_m": [ux, uy, uz], "twist_deg", ...}, "n_dofs", "time_s", ...}``); the beam adds its
+bend-twist ratio from two tip forces.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
+import time
 from typing import Any
 
 from foilfsi.commands.common import add_case_argument, print_json
 
 __all__ = ["register", "run"]
 
-_SOLVERS = {"1d": "foilfsi.structure1d", "3d": "foilfsi.structure3d"}
+_MODEL_WORDS = ("1d", "3d")  # the values of coupling.interfaces.StructuralModelKind
 
 
 def register(subparsers: Any) -> None:
     """Add ``structure``."""
     parser = subparsers.add_parser("structure", help="structural response of the 1D or 3D model to a named load")
-    parser.add_argument("--model", required=True, choices=sorted(_SOLVERS), help="1d equivalent beam or 3d FE")
+    parser.add_argument("--model", required=True, choices=_MODEL_WORDS, help="1d equivalent beam or 3d FE")
     parser.add_argument(
         "--load",
         required=True,
@@ -54,23 +54,27 @@ def _format(report: dict[str, Any]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Solve and print."""
+    from coupling.interfaces import StructuralModelKind
     from fem3d.settings import MeshLevel
     from foilfsi.setup import load_setup
     from foilfsi.sizes import check_run
+    from foilfsi.structural_models import family
     from foiltools.files import check_writable_file
     from hydrofoil import parse_load
 
     load = parse_load(args.load)
     setup = load_setup(args.case)
+    kind = StructuralModelKind(args.model)
     level = MeshLevel(args.mesh) if args.mesh else setup.fem3d.level
     if args.vtu is not None:
         check_writable_file(args.vtu, "--vtu")
-    if args.model == "3d":
-        check_run(setup, fem3d_levels=[level])
-    else:
-        check_run(setup, beam=True)
-    solver = importlib.import_module(_SOLVERS[args.model])
-    report = solver.solve_structure(setup, load, mesh_level=level, vtu=args.vtu)
+    check_run(setup, models=[(kind, level)])
+    models = family(kind)
+    start = time.perf_counter()
+    built = models.build(setup, level)
+    result, _ = models.structure_result(setup, built, load, vtu=args.vtu, bend_twist=True)
+    report = result.as_record()
+    report["time_s"]["total"] = time.perf_counter() - start  # the whole run, from scratch
     if args.json:
         print_json(report)
     else:

@@ -126,7 +126,6 @@ def _check_sizes(sweep: Any, engine: Any) -> None:
     """The FSI cases' models (`foilfsi.sizes.check_run`) against the memory of each worker."""
     import sys as system
 
-    from coupling.interfaces import StructuralModelKind
     from foilfsi.sizes import check_run
     from foilfsi.sweeps import LocalClusterEngine, usable_cores, worker_memory_limit
 
@@ -137,9 +136,7 @@ def _check_sizes(sweep: Any, engine: Any) -> None:
         where = f"each of the {workers} dask workers" if workers > 1 else "the dask worker"
     else:  # the scheduler's workers: their memory is not known here, only the element limits apply
         available, where = system.maxsize, "the scheduler's workers"
-    beam = sweep.model is StructuralModelKind.BEAM
-    levels = () if beam else (setup.fem3d.level,)
-    check_run(setup, beam=beam, fem3d_levels=levels, flow=setup.bem.free_surface, available_bytes=available, where=where)
+    check_run(setup, models=[(sweep.model, None)], flow=setup.bem.free_surface, available_bytes=available, where=where)
 
 
 def run(args: argparse.Namespace) -> int:

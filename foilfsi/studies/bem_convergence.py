@@ -55,7 +55,9 @@ def levels_of(setup: CaseSetup, factors: tuple[float, ...] = DEFAULT_FACTORS) ->
     return cases
 
 
-def run_convergence(setup: CaseSetup, out_dir: str | Path, factors: tuple[float, ...] = DEFAULT_FACTORS) -> dict[str, Any]:
+def run_convergence(
+    setup: CaseSetup, out_dir: str | Path, factors: tuple[float, ...] = DEFAULT_FACTORS
+) -> dict[str, Any]:
     """Solve each level, write the JSON record and the PNG plot into ``out_dir``, return the record."""
     from bem import FlowSolver, default_condition
     from foilfsi.runs import flow_problem

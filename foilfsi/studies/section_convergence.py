@@ -153,7 +153,9 @@ def _plot(record: dict[str, Any], path: Path) -> None:
         figure.savefig(temporary, format="png", dpi=120)
 
 
-def run_convergence(setup: CaseSetup, out_dir: str | Path, factors: tuple[float, ...] = DEFAULT_FACTORS) -> dict[str, Any]:
+def run_convergence(
+    setup: CaseSetup, out_dir: str | Path, factors: tuple[float, ...] = DEFAULT_FACTORS
+) -> dict[str, Any]:
     """Run the study, write ``section-convergence.json`` and ``.png`` into ``out_dir``, return the record.
 
     Parameters

@@ -70,17 +70,17 @@ def run_fsi_case(case: SweepCase, recording: Path) -> dict[str, Any]:
     ConvergenceError
         When the coupling does not converge (the sweep records it with its history).
     """
+    from foilfsi.observers import ObservedFluid, ObservedStructure, coupled_run_fields
     from foilfsi.provenance import case_record, software_versions
     from foilfsi.recording import record_fsi
     from foilfsi.runs import prepared_fluid, run_fsi
-    from foilfsi.studies.compare_models import RecordingFluid, fsi_fields
 
     condition = case.condition
-    fluid = RecordingFluid(prepared_fluid(case.setup, condition))
-    structure = _prepared_structure(case, fluid)
+    fluid = ObservedFluid(prepared_fluid(case.setup, condition))
+    structure = ObservedStructure(_prepared_structure(case, fluid))
     result = run_fsi(case.setup, case.model, condition, structure=structure, fluid=fluid, archimede=False)
     record = result.as_dict()
-    fields, _ = fsi_fields(case.setup, case.model.value, structure, fluid, result, case.setup.fem3d.level)
+    fields, _ = coupled_run_fields(case.setup, structure, fluid, result.iterations, case.setup.fem3d.level)
     record_fsi(
         record,
         recording,
@@ -91,6 +91,6 @@ def run_fsi_case(case: SweepCase, recording: Path) -> dict[str, Any]:
             "sweep": case.parameters(),
             "versions": software_versions(),
         },
-        fields=fields.as_record_fields(),
+        fields=fields.as_recording_fields(),
     )
     return record

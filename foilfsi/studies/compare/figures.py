@@ -1,7 +1,8 @@
 """PNG figures of the 1D-vs-3D comparison, drawn from the figure records stored in ``compare.json``.
 
-Each function takes the JSON-ready record (so a figure can be redrawn from a finished ``compare.json``)
-and writes one PNG atomically. matplotlib is imported lazily with the Agg backend.
+`write_figures` draws every figure of a `Comparison` (`Comparison.figure_records`). Each plotting
+function takes its JSON-ready record, so a figure can be redrawn from a finished ``compare.json``, and
+writes one PNG atomically. matplotlib is imported lazily with the Agg backend.
 
 - `plot_station_response` is the seed paper's Figure 15: twist and vertical displacement at the
   measurement station against alpha, relative to the no-flow reference state;
@@ -15,13 +16,24 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from foiltools.files import atomic_path
 
-__all__ = ["MODEL_LABELS", "plot_bend_twist", "plot_lift", "plot_station_response", "plot_structure"]
+if TYPE_CHECKING:
+    from foilfsi.studies.compare.analysis import Comparison
+
+__all__ = [
+    "FIGURE_FILES",
+    "MODEL_LABELS",
+    "plot_bend_twist",
+    "plot_lift",
+    "plot_station_response",
+    "plot_structure",
+    "write_figures",
+]
 
 MODEL_LABELS = {
     "1d": "1D equivalent beam",
@@ -216,3 +228,24 @@ def plot_structure(record: Mapping[str, Any], path: str | Path) -> Path:
         axes.legend(fontsize=8)
     figure.suptitle("Structural response under the named load cases", fontsize=10)
     return _save(figure, path)
+
+
+#: The figures of a comparison: the report's name, the figure record's key and the PNG file.
+FIGURE_FILES = (
+    ("figure15", "figure15_station_response", "figure15_station_response.png"),
+    ("figure16", "figure16_bend_twist", "figure16_bend_twist.png"),
+    ("figure18", "figure18_lift", "figure18_lift.png"),
+    ("structure", "structure_loads", "structure_loads.png"),
+)
+_PLOTTERS = {
+    "figure15_station_response": plot_station_response,
+    "figure16_bend_twist": plot_bend_twist,
+    "figure18_lift": plot_lift,
+    "structure_loads": plot_structure,
+}
+
+
+def write_figures(comparison: Comparison, out: Path) -> dict[str, str]:
+    """Draw every figure of a comparison into ``out``; returns {name: file name}."""
+    records = comparison.figure_records()
+    return {name: _PLOTTERS[key](records[key], out / file).name for name, key, file in FIGURE_FILES}
