@@ -4,7 +4,8 @@ The seed paper (§4.3, Table 4) plots the measured twist against the vertical di
 over its load sweep and calls the slope the bend-twist ratio (BTR, deg/m; 24.7 measured, 31.6 for its
 3D model, 35.2 for its 1D model). Here the family of loads is a set of `tip-force` loads through one
 chordwise position: each is solved, and the BTR is the least-squares slope of twist (deg) against
-vertical displacement (m) at the station, both taken at the mid-chord point on the chord line. For
+vertical displacement (m) at the station (`hydrofoil.fit_bend_twist`), both taken at the mid-chord
+point on the chord line. For
 the linear beam the response is proportional to the load and two loads determine the slope exactly;
 for the nonlinear beam small loads give the same slope.
 """
@@ -14,8 +15,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import numpy as np
-
 from beam1d.from_case import mid_chord_point
 from beam1d.loads import named_loads
 from beam1d.model import BeamModel
@@ -23,6 +22,7 @@ from beam1d.reconstruction import station_response
 from beam1d.settings import BeamSettings
 from beam1d.solvers import solve
 from foiltools.errors import InputError
+from hydrofoil.bend_twist import fit_bend_twist
 from hydrofoil.case import Case
 from hydrofoil.loads import LoadCase, LoadKind
 
@@ -100,5 +100,5 @@ def bend_twist_ratio(
         station = station_response(solution, y, point)
         displacements.append(station.vertical_displacement)
         twists.append(station.twist_deg)
-    slope = np.polyfit(np.array(displacements), np.array(twists), 1)[0]
-    return BendTwistRatio(float(slope), y, chord_fraction, tuple(values), tuple(displacements), tuple(twists))
+    slope = fit_bend_twist(displacements, twists).ratio_deg_per_m
+    return BendTwistRatio(slope, y, chord_fraction, tuple(values), tuple(displacements), tuple(twists))

@@ -12,7 +12,7 @@ Coupling layers: `coupling.interfaces` (protocols and the data crossing them) ->
 from coupling.adapters.beam import BeamStructure
 from coupling.adapters.foil3d import Foil3dStructure
 from coupling.adapters.panels import PanelMethodFluid
-from coupling.fsi import FsiResult, bend_twist_ratio, loads_at_rest, run_fsi
+from coupling.fsi import FsiResult, loads_at_rest, run_fsi
 from coupling.interfaces import (
     FluidLoads,
     FluidModel,
@@ -45,7 +45,6 @@ __all__ = [
     "StructuralModel",
     "StructuralModelKind",
     "StructuralState",
-    "bend_twist_ratio",
     "couple",
     "dominant_eigenvalue",
     "loads_at_rest",

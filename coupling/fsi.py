@@ -15,15 +15,15 @@ For one flow condition (seed paper §3.4 and §4.1):
 
 `run_fsi` takes a prepared structure (`coupling.adapters`: the beam or the 3D foil with their
 transfers, any `HydrofoilStructure`) and a prepared fluid model; the application builds them from a
-case and its settings (`foilfsi.runs`). `bend_twist_ratio` is the slope of the relative twist over the
-relative vertical displacement at the station (deg/m, paper Table 4).
+case and its settings (`foilfsi.runs`). The bend-twist ratio of a sweep of runs is
+`hydrofoil.fit_bend_twist` of their relative station responses (deg/m, paper Table 4).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -45,7 +45,6 @@ from hydrofoil.flow import FlowCondition
 
 __all__ = [
     "FsiResult",
-    "bend_twist_ratio",
     "loads_at_rest",
     "run_fsi",
 ]
@@ -285,12 +284,3 @@ def run_fsi(
         settings={"coupling": _settings_record(settings), **structure.description},
         loads=result.loads,
     )
-
-
-def bend_twist_ratio(displacements_m: Sequence[float], twists_deg: Sequence[float]) -> float:
-    """Slope (deg/m) of the least-squares line of twist over vertical displacement (paper §4.3, Table 4)."""
-    w = np.asarray(displacements_m, dtype=float)
-    twist = np.asarray(twists_deg, dtype=float)
-    if len(w) < 2 or len(w) != len(twist) or np.ptp(w) == 0.0:
-        raise InputError("sweep", "the bend-twist ratio needs at least two runs with different displacements")
-    return float(np.polyfit(w, twist, 1)[0])

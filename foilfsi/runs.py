@@ -1,10 +1,9 @@
 """The models of a case setup, built and prepared for coupling, and their coupled runs.
 
-This is where the model kind the user names (``--model 1d`` / ``3d``, `StructuralModelKind`) becomes a
-structural model: `prepared_structure` maps it to the beam (`beam1d.beam_from_case` with the panel
-cutting of `coupling.adapters.beam.BeamStructure.prepare`) or to the 3D foil (`fem3d.build_foil_model`
-with the IDW and RBF transfers of `coupling.adapters.foil3d.Foil3dStructure.from_fluid`). Everything
-downstream sees a `coupling.interfaces.HydrofoilStructure` and never asks which one it is.
+`prepared_structure` asks the model's family (`foilfsi.structural_models.family`) to build it (the beam
+from its section analysis, the 3D foil meshed, assembled and factorised) and to prepare it for
+coupling (the beam's panel cutting, the 3D foil's IDW and RBF transfers). Everything downstream sees a
+`coupling.interfaces.HydrofoilStructure` and never asks which one it is.
 
 `run_fsi` is `coupling.fsi.run_fsi` for a setup: it prepares the fluid and the structure unless they
 are given, and adds their preparation times (``prepare_*``) to the result's. `alpha_sweep` repeats it
@@ -16,14 +15,14 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from coupling.fsi import FsiResult, bend_twist_ratio
+from coupling.fsi import FsiResult
 from coupling.interfaces import HydrofoilStructure, StructuralModelKind
 from coupling.loop import IterationRecord
 from fem3d.settings import MeshLevel
@@ -77,47 +76,6 @@ def prepared_fluid(setup: CaseSetup, condition: FlowCondition, *, free_surface_i
     return PanelMethodFluid(solver, setup.case.foil.chord)
 
 
-def _prepared_beam(
-    setup: CaseSetup, fluid: Any, level: MeshLevel | None, k45_scale: float | None, built: Any
-) -> HydrofoilStructure:
-    from coupling.adapters.beam import BeamStructure
-
-    del level  # the beam has no mesh levels
-    start = time.perf_counter()
-    if built is None:
-        factor = setup.beam.k45_scale if k45_scale is None else k45_scale
-        built = beam_model(setup, k45_scale=factor)
-    else:
-        factor = float(built.info.get("k45_scale", setup.beam.k45_scale))
-        if k45_scale is not None and k45_scale != factor:
-            raise InputError("k45_scale", f"the given beam has K45 x {factor:g}; build a new one for {k45_scale:g}")
-    build_time = time.perf_counter() - start
-    structure = BeamStructure.prepare(built, fluid, setup.beam, setup.coupling, setup.case.foil.chord)
-    return dataclasses.replace(structure, time_s={"beam": build_time, **structure.time_s})
-
-
-def _prepared_foil(
-    setup: CaseSetup, fluid: Any, level: MeshLevel | None, k45_scale: float | None, built: Any
-) -> HydrofoilStructure:
-    from coupling.adapters.foil3d import Foil3dStructure
-
-    del k45_scale  # a correction of the beam's section stiffness only
-    level = setup.fem3d.level if level is None else level
-    start = time.perf_counter()
-    built = foil_model(setup, level) if built is None else built
-    build_time = time.perf_counter() - start
-    structure = Foil3dStructure.from_fluid(built, fluid, setup.coupling, level.value)
-    return dataclasses.replace(structure, time_s={"fem3d": build_time, **structure.time_s})
-
-
-#: How each kind of structural model is built and prepared for coupling: the one place that maps the
-#: kind to a model.
-STRUCTURE_BUILDERS: Mapping[StructuralModelKind, Callable[..., HydrofoilStructure]] = {
-    StructuralModelKind.BEAM: _prepared_beam,
-    StructuralModelKind.FOIL3D: _prepared_foil,
-}
-
-
 def prepared_structure(
     setup: CaseSetup,
     kind: StructuralModelKind,
@@ -140,12 +98,31 @@ def prepared_structure(
     level
         3D mesh level (default ``setup.fem3d.level``).
     k45_scale
-        1D bend-twist correction (default ``setup.beam.k45_scale``).
+        1D bend-twist correction (default ``setup.beam.k45_scale``; a correction of the beam's section
+        stiffness, which the 3D model ignores).
     built
         An already built `beam1d.BeamModel` or `fem3d.FoilModel` to reuse as it is (a beam keeps its
-        K45 correction).
+        K45 correction: no ``k45_scale`` then).
+
+    Returns
+    -------
+    HydrofoilStructure
+        Its ``time_s`` holds the build's stages (``build``, and the beam's ``section`` and ``clamp``; none
+        when ``built`` was given) and the preparation's.
     """
-    return STRUCTURE_BUILDERS[kind](setup, fluid, level, k45_scale, built)
+    from foilfsi.structural_models import Built, family
+
+    level = setup.fem3d.level if level is None else level
+    if built is not None:
+        if k45_scale is not None:
+            raise InputError("k45_scale", "a built model keeps its own K45; give either built or k45_scale")
+        model = Built(built)
+    else:
+        if k45_scale is not None:
+            setup = setup.replaced(beam=dataclasses.replace(setup.beam, k45_scale=k45_scale))
+        model = family(kind).build(setup, level)
+    structure = family(kind).prepared(setup, model, fluid, level)
+    return dataclasses.replace(structure, time_s={**model.time_s, **structure.time_s})
 
 
 def run_fsi(
@@ -240,7 +217,9 @@ class SweepResult:
 
     def bend_twist_ratio(self) -> float:
         """Slope of relative twist over relative vertical displacement at the station, deg/m."""
-        return bend_twist_ratio(self.relative_displacements, self.relative_twists_deg)
+        from hydrofoil.bend_twist import fit_bend_twist
+
+        return fit_bend_twist(self.relative_displacements, self.relative_twists_deg).ratio_deg_per_m
 
     def zero_lift_angle_deg(self) -> float:
         """Angle of zero lift of the least-squares line C_L(alpha), deg."""

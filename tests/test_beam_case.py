@@ -117,15 +117,15 @@ def test_cli_structure_1d_record(case, section, end_compliance, capsys, tmp_path
     round-off that depends on the thread count (1e-11 measured under load). With the same inputs the
     record's numbers equal the direct API's (same code path, single-threaded beam solve, JSON floats
     round-trip exactly): 4 eps leaves room for a reordered sum only."""
-    import beam1d.from_case
-    import beam1d.section
+    import foilfsi.structural_models
     from foilfsi.cli import main
     from foilfsi.commands.structure import _format
 
-    monkeypatch.setattr(
-        beam1d.from_case, "_analysed_sections", lambda case, stations, mesh: ([section] * len(stations), 1.5)
-    )
-    monkeypatch.setattr(beam1d.section, "case_end_compliance", lambda case, mesh: end_compliance)
+    def analysed(setup):  # the fixtures' section stage, timed 1.5 s
+        count = setup.beam.n_elements
+        return foilfsi.structural_models.SectionAnalysis((section,) * count, (0.0,), end_compliance, 1.5, 0.0)
+
+    monkeypatch.setattr(foilfsi.structural_models, "analysed_sections", analysed)
     vtu = tmp_path / "beam.vtu"
     code = main(["structure", "--model", "1d", "--load", "tip-force:10@0.25", "--json", "--vtu", str(vtu)])
     assert code == 0

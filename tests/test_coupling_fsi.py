@@ -44,7 +44,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from bem.settings import FreeSurfaceModel
-from coupling.fsi import bend_twist_ratio, loads_at_rest
+from coupling.fsi import loads_at_rest
 from coupling.interfaces import StructuralModelKind
 from coupling.transfer.idw import pressure_conservation
 from fem3d.settings import MeshLevel
@@ -52,6 +52,7 @@ from foil_meshes import smooth_pressure
 from foilfsi.cli import main
 from foilfsi.runs import prepared_fluid, prepared_structure, run_fsi
 from foilfsi.setup import load_setup
+from hydrofoil import fit_bend_twist
 from hydrofoil.reference_data import PAPER_BEND_TWIST_CORRECTION
 
 LEVEL_3D = MeshLevel.COARSE
@@ -307,9 +308,9 @@ def test_bend_twist_ratio_beside_the_paper(findings) -> None:
     ratios = {}
     for label in ("3d", "1d", "1d K45x0.74"):
         runs = [findings[(label, 0.8, alpha)] for alpha in (0.0, 4.0)]
-        ratios[label] = bend_twist_ratio(
+        ratios[label] = fit_bend_twist(
             [r.relative.vertical_displacement for r in runs], [r.relative.twist_deg for r in runs]
-        )
+        ).ratio_deg_per_m
     print(
         "bend-twist ratio at 1.19 m (deg/m): "
         + ", ".join(f"{name} {value:.2f}" for name, value in ratios.items())
