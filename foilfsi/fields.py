@@ -96,31 +96,6 @@ class ModelFields:
         """These structure fields with the flow's (the panels' pressure, the free surface) and snapshots."""
         return dataclasses.replace(self, pressure=pressure, free_surface=free_surface, iterations=iterations)
 
-    def as_recording_fields(self) -> dict[str, object]:
-        """The ``fields`` mapping of `foilfsi.recording.record_fsi` (the final state)."""
-        fields: dict[str, object] = {}
-        if self.surface is not None:
-            fields["surface"] = {
-                "vertices": self.surface.vertices,
-                "triangles": self.surface.triangles,
-                "displacement": self.surface.displacement,
-            }
-        if self.centreline is not None and self.centreline_displacement is not None:
-            fields["centreline"] = self.centreline + self.centreline_displacement
-        if self.pressure is not None:
-            fields["panels"] = {
-                "vertices": self.pressure.vertices,
-                "faces": self.pressure.faces,
-                "pressure": self.pressure.values,
-            }
-        if self.free_surface is not None:
-            fields["free_surface"] = {
-                "vertices": self.free_surface.vertices,
-                "faces": self.free_surface.faces,
-                "elevation": self.free_surface.values,
-            }
-        return fields
-
 
 @dataclass(frozen=True)
 class Spanwise:

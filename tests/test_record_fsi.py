@@ -16,8 +16,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from coupling.fsi import FsiResult
+from coupling.interfaces import StationResponse, StructuralModelKind
 from foilfsi import recording
-from hydrofoil import load_case
+from foilfsi.fields import FaceField, ModelFields, SurfaceState
+from hydrofoil import FlowCondition, load_case
 from round_off import EPS
 
 TIP_DEFLECTION = 0.04  # m, a plausible tip deflection of the default foil under 4 deg of incidence
@@ -75,27 +78,40 @@ def fsi_history(n: int = 6) -> list[dict]:
 
 
 @pytest.fixture(scope="module")
-def fsi_recording(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict, dict]:
+def fsi_recording(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, FsiResult, ModelFields]:
     case = load_case(None)
     vertices, quads = foil_surface()
     displacement = rigid_section_displacement(vertices, case.foil.span, case.foil.chord)
     pressure = -320.0 * np.cos(np.linspace(0.0, 2.0 * np.pi, len(quads)))  # q = 320 Pa at 0.8 m/s
     fs_vertices = np.array([[-1.0, -1.0, 0.0], [2.0, -1.0, 0.0], [2.0, 3.0, 0.0], [-1.0, 3.0, 0.0]])
-    result = {
-        "model": "3d",
-        "converged": True,
-        "iterations": 6,
-        "history": fsi_history(),
-        "relative": {"station": {"y_m": 1.19, "vertical_displacement_m": 0.031, "twist_deg": 1.2}},
-        "cl": 0.3123,
-        "time_s": {"total": 12.5},
-    }
-    fields = {
-        "surface": {"vertices": vertices, "triangles": recording.triangulated(quads), "displacement": displacement},
-        "centreline": np.column_stack([np.full(9, 0.11), np.linspace(0, 1.375, 9), np.zeros(9)]),
-        "panels": {"vertices": vertices + displacement, "faces": quads, "pressure": pressure},
-        "free_surface": {"vertices": fs_vertices, "faces": np.array([[0, 1, 2, 3]]), "elevation": np.array([0.002])},
-    }
+    station = StationResponse(1.19, 0.031, 1.2)
+    at_rest = StationResponse(1.19, 0.0, 0.0)
+    result = FsiResult(
+        model=StructuralModelKind.FOIL3D,
+        condition=FlowCondition(0.8, 4.0, 0.69),
+        iterations=6,
+        station=station,
+        reference_station=at_rest,
+        tip_displacement=np.array([0.0, 0.0, 0.04]),
+        reference_tip_displacement=np.zeros(3),
+        tip_twist_deg=1.3,
+        reference_tip_twist_deg=0.0,
+        cl=0.3123,
+        initial_cl=0.31,
+        archimede_cl=None,
+        force=np.array([1.0, 0.0, 60.0]),
+        dominant_eigenvalue=0.3,
+        history=tuple(fsi_history()),
+        time_s={"total": 12.5},
+        settings={},
+    )
+    fields = ModelFields(
+        surface=SurfaceState(vertices, recording.triangulated(quads), displacement),
+        centreline=np.column_stack([np.full(9, 0.11), np.linspace(0, 1.375, 9), np.zeros(9)]),
+        centreline_displacement=np.zeros((9, 3)),
+        pressure=FaceField(vertices + displacement, quads, pressure),
+        free_surface=FaceField(fs_vertices, np.array([[0, 1, 2, 3]]), np.array([0.002])),
+    )
     path = tmp_path_factory.mktemp("record") / "fsi.rrd"
     properties = {"case": {"name": case.name, "chord_m": case.foil.chord}, "versions": {"numpy": np.__version__}}
     outcome = recording.record_fsi(result, path, properties=properties, fields=fields)
@@ -107,32 +123,32 @@ def test_tip_series_equals_the_history(fsi_recording) -> None:
     """The logged tip displacement (mm) on the iteration timeline is the result's history, exactly."""
     path, result, _ = fsi_recording
     iterations, tip_mm = recording.read_series(path, "/fsi/history/tip_displacement_mm/tip_displacement_m")
-    expected = [1e3 * np.linalg.norm(row["tip_displacement_m"]) for row in result["history"]]
-    np.testing.assert_array_equal(iterations, [row["iteration"] for row in result["history"]])
+    expected = [1e3 * np.linalg.norm(row["tip_displacement_m"]) for row in result.history]
+    np.testing.assert_array_equal(iterations, [row["iteration"] for row in result.history])
     np.testing.assert_allclose(tip_mm, expected, rtol=4 * EPS)  # float64, the same few operations
     _, eps_f = recording.read_series(path, "/fsi/history/residual/eps_f")
-    np.testing.assert_allclose(eps_f, [row["eps_f"] for row in result["history"]], rtol=4 * EPS)
+    np.testing.assert_allclose(eps_f, [row["eps_f"] for row in result.history], rtol=4 * EPS)
 
 
 def test_surface_topology_is_static_and_logged_once(fsi_recording) -> None:
     """Triangles static, once; deformed positions equal undeformed + displacement (float32 storage)."""
     path, _, fields = fsi_recording
-    surface = fields["surface"]
+    surface = fields.surface
     entity = "/fsi/structure/surface"
     static_triangles = recording.read_component(path, entity, "Mesh3D:triangle_indices", static=True)
     temporal_triangles = recording.read_component(path, entity, "Mesh3D:triangle_indices", static=False)
     assert len(static_triangles) == 1 and not temporal_triangles
-    np.testing.assert_array_equal(static_triangles[0], surface["triangles"])
+    np.testing.assert_array_equal(static_triangles[0], surface.triangles)
     (positions,) = recording.read_component(path, entity, "Mesh3D:vertex_positions", static=False)
-    deformed = surface["vertices"] + surface["displacement"]
+    deformed = surface.deformed
     # float32 positions: half a float32 ulp of the largest coordinate
     np.testing.assert_allclose(
         positions, deformed, rtol=0, atol=0.5 * np.finfo(np.float32).eps * np.abs(deformed).max()
     )
     (magnitude,) = recording.read_component(path, entity, "displacement_m")
-    np.testing.assert_allclose(magnitude, np.linalg.norm(surface["displacement"], axis=1), rtol=4 * EPS)
+    np.testing.assert_allclose(magnitude, np.linalg.norm(surface.displacement, axis=1), rtol=4 * EPS)
     # at the tip the nose-up twist lifts the leading edge above the bending deflection; the clamp is at rest
-    y = surface["vertices"][:, 1]
+    y = surface.vertices[:, 1]
     assert magnitude[y == y.max()].max() > TIP_DEFLECTION
     assert magnitude[y == 0.0].max() == 0.0  # w(0) = 0 and no twist at the root: exactly
 
@@ -141,7 +157,7 @@ def test_pressure_faces_are_flat_coloured_with_values_stored(fsi_recording) -> N
     """Per-panel pressure: one value per panel stored, the three corners of a triangle share a colour."""
     path, _, fields = fsi_recording
     (pressure,) = recording.read_component(path, "/fsi/flow/pressure", "pressure_pa")
-    np.testing.assert_array_equal(pressure, fields["panels"]["pressure"])
+    np.testing.assert_array_equal(pressure, fields.pressure.values)
     (colours,) = recording.read_component(path, "/fsi/flow/pressure", "Mesh3D:vertex_colors")
     per_triangle = np.asarray(colours).reshape(-1, 3)
     assert np.all(per_triangle[:, 0] == per_triangle[:, 1]) and np.all(per_triangle[:, 1] == per_triangle[:, 2])
@@ -163,7 +179,7 @@ def test_blueprint_properties_and_summary(fsi_recording) -> None:
     columns = reader.store().schema().column_names_for(include_properties=True)
     assert "property:case:name" in columns and "property:versions:numpy" in columns
     (summary,) = recording.read_component(path, "/summary", "TextDocument:text")
-    assert f"{result['cl']:.4f}" in summary and "| iterations | 6 |" in summary
+    assert f"{result.cl:.4f}" in summary and "| iterations | 6 |" in summary
 
 
 def test_rrd_verify(fsi_recording, rrd_verify) -> None:
@@ -186,10 +202,10 @@ def test_interrupted_recording_leaves_no_file(tmp_path: Path) -> None:
     assert list(tmp_path.iterdir()) == []
 
 
-def test_rerun_off_writes_nothing(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_rerun_off_writes_nothing(fsi_recording, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """RERUN=off disables rerun; the recording reports it was not written and leaves nothing behind."""
     monkeypatch.setenv("RERUN", "off")
-    outcome = recording.record_fsi({"model": "1d", "history": fsi_history()}, tmp_path / "off.rrd")
+    outcome = recording.record_fsi(fsi_recording[1], tmp_path / "off.rrd")
     assert not outcome.written
     assert list(tmp_path.iterdir()) == []
 

@@ -178,11 +178,12 @@ def _solve_and_report(
         write_json_atomically(out / f"fsi-{kind.value}.json", record)
         fields, _ = coupled_run_fields(setup, structure, fluid, result.iterations, level or setup.fem3d.level)
         record_fsi(
-            record,
+            result,
             out / f"fsi-{kind.value}.rrd",
+            times=record["time_s"],
             recording_id=f"fsi-{kind.value}-{setup.name}",
             properties={"case": case_record(setup.case), "condition": record["condition"], "versions": software_versions()},
-            fields=fields.as_recording_fields(),
+            fields=fields,
         )
     if args.json:
         print_json(record)

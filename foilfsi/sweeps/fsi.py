@@ -82,7 +82,7 @@ def run_fsi_case(case: SweepCase, recording: Path) -> dict[str, Any]:
     record = result.as_dict()
     fields, _ = coupled_run_fields(case.setup, structure, fluid, result.iterations, case.setup.fem3d.level)
     record_fsi(
-        record,
+        result,
         recording,
         recording_id=case.name,
         properties={
@@ -91,6 +91,6 @@ def run_fsi_case(case: SweepCase, recording: Path) -> dict[str, Any]:
             "sweep": case.parameters(),
             "versions": software_versions(),
         },
-        fields=fields.as_recording_fields(),
+        fields=fields,
     )
     return record
