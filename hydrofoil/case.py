@@ -16,7 +16,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -328,43 +328,13 @@ def read_case(root: TableReader, source: str = "") -> Case:
     """
     name = root.string("name")
     description = root.string("description", "")
-
-    geometry = root.table("geometry", required=True)
-    section = naca_profile(geometry.string("profile"), geometry.boolean("closed_trailing_edge", True))
-    foil = Foil(
-        section,
-        chord=geometry.number("chord_m", minimum=0.0, maximum=100.0, exclusive_minimum=True, unit="m"),
-        span=geometry.number("span_m", minimum=0.0, maximum=1000.0, exclusive_minimum=True, unit="m"),
-        tip_chord_ratio=geometry.number("tip_chord_ratio", 1.0, minimum=0.05, maximum=20.0),
-        tip_twist_deg=geometry.number("tip_twist_deg", 0.0, minimum=-45.0, maximum=45.0, unit="deg"),
+    foil = _read_foil(root.table("geometry", required=True))
+    materials = _read_named(root.table("materials", required=True), "material", _read_material)
+    laminates = _read_named(
+        root.table("laminates", required=True), "laminate", lambda key, table: _read_laminate(key, table, materials)
     )
-    geometry.finish()
-
-    materials_table = root.table("materials", required=True)
-    materials = {name_: _read_material(name_, table) for name_, table in materials_table.subtables()}
-    materials_table.finish()
-    if not materials:
-        raise InputError("materials", "define at least one material")
-
-    laminates_table = root.table("laminates", required=True)
-    laminates = {name_: _read_laminate(name_, table, materials) for name_, table in laminates_table.subtables()}
-    laminates_table.finish()
-    if not laminates:
-        raise InputError("laminates", "define at least one laminate")
-
     skin = _read_skin(root.table("skin", required=True), laminates, foil)
-
-    core_table = root.table("core")
-    core = None
-    if "material" in core_table:
-        core_name = core_table.string("material")
-        if core_name not in materials:
-            raise InputError(
-                core_table.key_path("material"),
-                f"unknown material {core_name!r}; defined: {', '.join(sorted(materials))}",
-            )
-        core = materials[core_name]
-    core_table.finish()
+    core = _read_core(root.table("core"), materials)
     half_thickness = 0.5 * foil.section.thickness * foil.chord * min(1.0, foil.tip_chord_ratio)
     if skin.thickness >= half_thickness:
         raise InputError(
@@ -372,48 +342,11 @@ def read_case(root: TableReader, source: str = "") -> Case:
             f"the skin ({skin.thickness * 1e3:.3g} mm) must be thinner than half the section thickness "
             f"({half_thickness * 1e3:.3g} mm)",
         )
-
-    water_table = root.table("water")
-    water = Water(
-        density=water_table.number("density_kg_m3", 1000.0, minimum=500.0, maximum=2000.0, unit="kg/m^3"),
-        gravity=water_table.number(
-            "gravity_m_s2", 9.81, minimum=0.0, maximum=100.0, exclusive_minimum=True, unit="m/s^2"
-        ),
-        kinematic_viscosity=water_table.number(
-            "kinematic_viscosity_m2_s", 1.0e-6, minimum=0.0, maximum=1.0e-3, exclusive_minimum=True, unit="m^2/s"
-        ),
-    )
-    water_table.finish()
-
-    conditions_table = root.table("conditions", required=True)
-    speeds = conditions_table.numbers("speeds_m_s", minimum=0.0, maximum=50.0, exclusive_minimum=True, unit="m/s")
-    depth_ratios = conditions_table.numbers("depth_ratios", minimum=0.0, maximum=1000.0, exclusive_minimum=True)
-    alphas = conditions_table.numbers("alphas_deg", minimum=-30.0, maximum=30.0, unit="deg")
-    conditions = ConditionMatrix(
-        speeds=speeds,
-        depth_ratios=depth_ratios,
-        alphas_deg=alphas,
-        validation_speed=conditions_table.number(
-            "validation_speed_m_s", speeds[0], minimum=0.0, maximum=50.0, exclusive_minimum=True, unit="m/s"
-        ),
-        validation_depth_ratio=conditions_table.number(
-            "validation_depth_ratio", max(depth_ratios), minimum=0.0, maximum=1000.0, exclusive_minimum=True
-        ),
-    )
-    conditions_table.finish()
-    smallest_depth = min(depth_ratios) * foil.chord
-    if smallest_depth <= 0.5 * foil.chord * foil.section.thickness:
-        raise InputError(
-            "conditions.depth_ratios",
-            f"h/c = {min(depth_ratios):g} puts the foil through the free surface; expected h/c > "
-            f"{0.5 * foil.section.thickness:.3g}",
-        )
-
+    water = _read_water(root.table("water"))
+    conditions = _read_conditions(root.table("conditions", required=True), foil)
     measurement = root.table("measurement", required=True)
     station_y = measurement.number("station_y_m", minimum=0.0, maximum=foil.span, exclusive_minimum=True, unit="m")
     measurement.finish()
-
-
     return Case(
         name=name,
         description=description,
@@ -427,6 +360,79 @@ def read_case(root: TableReader, source: str = "") -> Case:
         station_y=station_y,
         source=source,
     )
+
+
+def _read_foil(geometry: TableReader) -> Foil:
+    section = naca_profile(geometry.string("profile"), geometry.boolean("closed_trailing_edge", True))
+    foil = Foil(
+        section,
+        chord=geometry.number("chord_m", minimum=0.0, maximum=100.0, exclusive_minimum=True, unit="m"),
+        span=geometry.number("span_m", minimum=0.0, maximum=1000.0, exclusive_minimum=True, unit="m"),
+        tip_chord_ratio=geometry.number("tip_chord_ratio", 1.0, minimum=0.05, maximum=20.0),
+        tip_twist_deg=geometry.number("tip_twist_deg", 0.0, minimum=-45.0, maximum=45.0, unit="deg"),
+    )
+    geometry.finish()
+    return foil
+
+
+def _read_named(table: TableReader, kind: str, read: Callable[[str, TableReader], Any]) -> dict[str, Any]:
+    """The subtables of ``[materials]`` or ``[laminates]``, each read by name; at least one."""
+    entries = {key: read(key, subtable) for key, subtable in table.subtables()}
+    table.finish()
+    if not entries:
+        raise InputError(f"{kind}s", f"define at least one {kind}")
+    return entries
+
+
+def _read_core(table: TableReader, materials: Mapping[str, OrthotropicMaterial]) -> OrthotropicMaterial | None:
+    core = None
+    if "material" in table:
+        core_name = table.string("material")
+        if core_name not in materials:
+            raise InputError(
+                table.key_path("material"),
+                f"unknown material {core_name!r}; defined: {', '.join(sorted(materials))}",
+            )
+        core = materials[core_name]
+    table.finish()
+    return core
+
+
+def _read_water(table: TableReader) -> Water:
+    water = Water(
+        density=table.number("density_kg_m3", 1000.0, minimum=500.0, maximum=2000.0, unit="kg/m^3"),
+        gravity=table.number("gravity_m_s2", 9.81, minimum=0.0, maximum=100.0, exclusive_minimum=True, unit="m/s^2"),
+        kinematic_viscosity=table.number(
+            "kinematic_viscosity_m2_s", 1.0e-6, minimum=0.0, maximum=1.0e-3, exclusive_minimum=True, unit="m^2/s"
+        ),
+    )
+    table.finish()
+    return water
+
+
+def _read_conditions(table: TableReader, foil: Foil) -> ConditionMatrix:
+    speeds = table.numbers("speeds_m_s", minimum=0.0, maximum=50.0, exclusive_minimum=True, unit="m/s")
+    depth_ratios = table.numbers("depth_ratios", minimum=0.0, maximum=1000.0, exclusive_minimum=True)
+    alphas = table.numbers("alphas_deg", minimum=-30.0, maximum=30.0, unit="deg")
+    conditions = ConditionMatrix(
+        speeds=speeds,
+        depth_ratios=depth_ratios,
+        alphas_deg=alphas,
+        validation_speed=table.number(
+            "validation_speed_m_s", speeds[0], minimum=0.0, maximum=50.0, exclusive_minimum=True, unit="m/s"
+        ),
+        validation_depth_ratio=table.number(
+            "validation_depth_ratio", max(depth_ratios), minimum=0.0, maximum=1000.0, exclusive_minimum=True
+        ),
+    )
+    table.finish()
+    if min(depth_ratios) * foil.chord <= 0.5 * foil.chord * foil.section.thickness:
+        raise InputError(
+            "conditions.depth_ratios",
+            f"h/c = {min(depth_ratios):g} puts the foil through the free surface; expected h/c > "
+            f"{0.5 * foil.section.thickness:.3g}",
+        )
+    return conditions
 
 
 def embedded_case_names() -> list[str]:

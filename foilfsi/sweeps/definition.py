@@ -154,7 +154,9 @@ class Sweep:
     def __post_init__(self) -> None:
         object.__setattr__(self, "out_dir", Path(self.out_dir))
         if not isinstance(self.model, StructuralModelKind):
-            raise InputError("sweep.model", f"expected a StructuralModelKind ({', '.join(m.value for m in StructuralModelKind)})")
+            raise InputError(
+                "sweep.model", f"expected a StructuralModelKind ({', '.join(m.value for m in StructuralModelKind)})"
+            )
         chord = self.setup.case.foil.chord
         half_thickness_ratio = 0.5 * self.setup.case.foil.section.thickness
         checks: tuple[tuple[str, tuple[float, ...] | None, float, float, bool], ...] = (
@@ -422,8 +424,9 @@ def parse_values(
         steps = (stop - start) / step  # may overflow to infinity for a tiny step
         if not math.isfinite(steps):
             raise InputError(
-                option, f"the range {text.strip()} has a step too small to count its values; expected at most "
-                f"{max_count} values{reason}"
+                option,
+                f"the range {text.strip()} has a step too small to count its values; expected at most "
+                f"{max_count} values{reason}",
             )
         if steps + 1 > max_count:
             counted = math.floor(steps + _RANGE_END_TOLERANCE) + 1

@@ -609,6 +609,55 @@ def _default_case_function() -> CaseFunction:
     return run_fsi_case
 
 
+def _stored_states(
+    out_dir: Path, cases: Sequence[SweepCase], keys: Sequence[str]
+) -> tuple[list[CaseState], list[dict[str, Any] | None]]:
+    """Each case's state on disk, and the records of the finished ones (None for the others)."""
+    found = [read_record(record_path(out_dir, case.name)) for case in cases]
+    states = [case_state(record, key) for record, key in zip(found, keys, strict=True)]
+    records = [record if state is CaseState.FINISHED else None for record, state in zip(found, states, strict=True)]
+    return states, records
+
+
+def _run_tasks(
+    engine: Engine,
+    function: CaseFunction,
+    tasks: Sequence[tuple[SweepCase, str]],
+    out_dir: Path,
+    records: list[dict[str, Any] | None],
+    show: bool,
+) -> None:
+    """Run the tasks on the engine, storing each record in ``records`` (by its case index) as it arrives."""
+    if not tasks:
+        return
+    # closing(): an interrupt shuts the cluster down at once, not when the generator is collected.
+    with (
+        _Progress(len(records), len(records) - len(tasks), show) as bar,
+        closing(_results(engine, function, tasks, out_dir)) as results,
+    ):
+        for record in results:
+            records[int(record["index"])] = record
+            bar.advance(record)
+
+
+def _recover_stored_records(
+    out_dir: Path,
+    cases: Sequence[SweepCase],
+    keys: Sequence[str],
+    records: list[dict[str, Any] | None],
+    started_at: str,
+) -> None:
+    """Workers store their records themselves: after an interrupt, some finished cases were stored but not
+    yet reported to this client. Take those (finished, or of this run) into ``records``."""
+    for index, (case, key) in enumerate(zip(cases, keys, strict=True)):
+        if records[index] is None:
+            stored = read_record(record_path(out_dir, case.name))
+            if case_state(stored, key) is CaseState.FINISHED or (
+                stored is not None and stored.get("key") == key and (stored.get("finished_at") or "") >= started_at
+            ):
+                records[index] = stored
+
+
 def run_sweep(
     sweep: Sweep,
     function: CaseFunction | None = None,
@@ -651,11 +700,7 @@ def run_sweep(
         remove_attempt_files(out_dir)
         cases = sweep_cases(sweep)
         keys = [case_key(case, function) for case in cases]
-        found = [read_record(record_path(out_dir, case.name)) for case in cases]
-        states = [case_state(record, key) for record, key in zip(found, keys, strict=True)]
-        records: list[dict[str, Any] | None] = [
-            record if state is CaseState.FINISHED else None for record, state in zip(found, states, strict=True)
-        ]
+        states, records = _stored_states(out_dir, cases, keys)
         tasks = [
             (case, key) for case, key, state in zip(cases, keys, states, strict=True) if state is not CaseState.FINISHED
         ]
@@ -670,29 +715,10 @@ def run_sweep(
             )
 
         write_tables(finished=False)
-        show = sys.stderr.isatty() if progress is None else progress
         try:
-            if tasks:
-                # closing(): an interrupt shuts the cluster down at once, not when the generator is collected.
-                with (
-                    _Progress(len(cases), len(cases) - len(tasks), show) as bar,
-                    closing(_results(engine, function, tasks, out_dir)) as results,
-                ):
-                    for record in results:
-                        records[int(record["index"])] = record
-                        bar.advance(record)
+            _run_tasks(engine, function, tasks, out_dir, records, sys.stderr.isatty() if progress is None else progress)
         finally:
-            # Workers store their records themselves: after an interrupt, some finished cases were
-            # stored but not yet reported to this client.
-            for index, (case, key) in enumerate(zip(cases, keys, strict=True)):
-                if records[index] is None:
-                    stored = read_record(record_path(out_dir, case.name))
-                    if case_state(stored, key) is CaseState.FINISHED or (
-                        stored is not None
-                        and stored.get("key") == key
-                        and (stored.get("finished_at") or "") >= started_at
-                    ):
-                        records[index] = stored
+            _recover_stored_records(out_dir, cases, keys, records, started_at)
             remove_attempt_files(out_dir)
             remove_partial_files(out_dir)  # of workers stopped mid-write when the cluster was shut down
             write_tables(finished=True)
