@@ -35,6 +35,12 @@ Rules (each one is what the code below does, in this order):
    nodes in no element are removed, and the skin elements, the skin's inner boundary and the final mesh
    are checked: an inverted skin element or a self-intersecting inner boundary means the skin is too
    thick for the section there, and raises `InputError` naming where.
+
+Where each rule is: `_place_stations` (1); `_stack_layers` and `_lay_skin` (2); `_clear_mitred_corners`
+and `_mitred_offset` (3); `_split_sharp_corner`, `_compress_wedge_columns` and `_collapse_degenerate`
+(4); `_skin_inner_boundary` and `_mesh_core` (5); `_merge_coincident`, `_check_skin_elements`,
+`_check_core_boundary`, `_assembled` and `_checked` (6). `_stations` applies rules 1, 3 and 4 to the
+contour; `mesh_section` composes the stations, the skin, the core and the checks.
 """
 
 from __future__ import annotations
@@ -56,7 +62,7 @@ from beam1d.settings import SectionMeshSettings
 from foiltools import gmsh_session
 from foiltools.errors import InputError
 from hydrofoil.geometry import polygon_properties
-from hydrofoil.laminates import AngleReference, local_ply_angles
+from hydrofoil.laminates import AngleReference, Laminate, local_ply_angles
 
 __all__ = ["CORE_AXES", "SectionMeshEstimate", "estimate_section_mesh", "mesh_section"]
 
@@ -76,7 +82,7 @@ _TRIANGLE_AREA, _QUADRILATERAL_AREA = math.sqrt(3.0) / 4.0, math.sqrt(3.0) / 2.0
 _GMSH_ELEMENT_EXCESS = 1.15
 
 
-# --- contour resampling ----------------------------------------------------------------------------
+# --- rule 1: stations along the contour ------------------------------------------------------------
 
 
 def _closed(values: FloatArray) -> FloatArray:
@@ -92,8 +98,12 @@ def _points_at(contour: Contour, arc_positions: FloatArray) -> FloatArray:
     )
 
 
-def _station_arcs(contour: Contour, settings: SectionMeshSettings) -> tuple[FloatArray, IntArray]:
-    """Arc positions of the stations and the contour vertex index of each break station (-1 elsewhere)."""
+def _place_stations(contour: Contour, settings: SectionMeshSettings) -> tuple[FloatArray, IntArray]:
+    """Rule 1: arc positions (n,) of the stations, m, and the contour vertex of each break station (n,).
+
+    A break station (contour point 0, the leading edge, a corner) carries its contour vertex index;
+    the stations between breaks carry -1.
+    """
     points = contour.points
     n = len(points)
     arc = contour.arc_length()
@@ -118,6 +128,34 @@ def _station_arcs(contour: Contour, settings: SectionMeshSettings) -> tuple[Floa
     return np.concatenate(arcs), np.concatenate(vertices)
 
 
+def _signed_distance(arcs: FloatArray, origin: float, perimeter: float) -> FloatArray:
+    """Arc distances (n,) from ``origin`` to ``arcs`` along the closed contour, in [-perimeter/2, perimeter/2), m."""
+    return np.mod(arcs - origin + 0.5 * perimeter, perimeter) - 0.5 * perimeter
+
+
+@dataclass(frozen=True)
+class _Corners:
+    """The contour's corners at break stations, by the rule that applies to them (3 or 4)."""
+
+    interior: FloatArray  # (n_vertices,) interior angle at each contour vertex, rad
+    sharp: list[int]  # contour vertices below ``sharp_corner_angle_deg``: the wedge rule (4)
+    mitred: list[int]  # the other convex corners: the mitre rule (3)
+
+
+def _classified_corners(contour: Contour, vertex: IntArray, settings: SectionMeshSettings) -> _Corners:
+    """The corners among the break stations' vertices (n,), sharp (rule 4) or mitred (rule 3)."""
+    turning = contour.turning_angles()
+    interior = math.pi - turning  # interior angle at each contour vertex
+    corner_vertices = [int(v) for v in vertex if v >= 0 and abs(turning[v]) > _CORNER_TURNING_RAD]
+    sharp_limit = math.radians(settings.sharp_corner_angle_deg)
+    sharp = [v for v in corner_vertices if interior[v] < sharp_limit]
+    mitred = [v for v in corner_vertices if interior[v] >= sharp_limit and interior[v] < math.pi]
+    return _Corners(interior, sharp, mitred)
+
+
+# --- rule 3: mitred corners ------------------------------------------------------------------------
+
+
 def _mitre_vectors(points: FloatArray) -> FloatArray:
     """Mitre vectors (n, 2) of a closed counter-clockwise polygon: P - d m is its inward offset by d."""
     following = np.roll(points, -1, axis=0) - points
@@ -128,6 +166,31 @@ def _mitre_vectors(points: FloatArray) -> FloatArray:
     normal_previous = np.column_stack([preceding[:, 1], -preceding[:, 0]])
     denominator = 1.0 + np.einsum("ij,ij->i", normal_next, normal_previous)
     return (normal_next + normal_previous) / np.maximum(denominator, 1e-12)[:, None]
+
+
+def _mitred_offset(outer: FloatArray, depth: float) -> FloatArray:
+    """Rule 3: inner points (n, 2) of the stations (n, 2), the polygon's mitred inward offset by depth (m)."""
+    return outer - depth * _mitre_vectors(outer)
+
+
+def _clear_mitred_corners(
+    contour: Contour, arcs: FloatArray, vertex: IntArray, corners: _Corners, depth: float
+) -> tuple[FloatArray, IntArray]:
+    """Rule 3: the stations (arcs (n,), vertices (n,)) without those too close to a mitred corner.
+
+    A station closer to a mitred corner than 1.5 depth cot(angle/2) would make the corner's
+    quadrilaterals non-convex; the break stations always stay.
+    """
+    perimeter = contour.perimeter
+    contour_arc = contour.arc_length()
+    keep = np.ones(len(arcs), dtype=bool)
+    for v in corners.mitred:
+        clearance = _MITRE_CLEARANCE * depth / math.tan(0.5 * corners.interior[v])
+        keep &= (np.abs(_signed_distance(arcs, contour_arc[v], perimeter)) >= clearance) | (vertex >= 0)
+    return arcs[keep], vertex[keep]
+
+
+# --- rule 4: sharp corners (the trailing-edge wedge) -----------------------------------------------
 
 
 def _project(points: FloatArray, polyline: FloatArray, arcs: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -178,109 +241,146 @@ def _corner_side(
     return _points_at(contour, side_arc), side_arc
 
 
-@dataclass
+@dataclass(frozen=True)
+class _RegularStations:
+    """The stations before the wedge rule, each with its mitred inner point."""
+
+    arcs: FloatArray  # (n,) arc positions from contour point 0, m
+    vertex: IntArray  # (n,) contour vertex of a break station, -1 elsewhere
+    inner: FloatArray  # (n, 2) mitred inner points (rule 3), m
+
+
+@dataclass(frozen=True)
+class _Wedge:
+    """The wedge of one sharp corner: the stations it replaces and the pairs it adds (rule 4)."""
+
+    apex_index: int  # index of the apex station among the stations the wedge replaces from
+    apex: FloatArray  # (2,) the corner A, m: the inner point of its zero-depth column
+    replaced: NDArray[np.bool_]  # (n,) stations between the feet of X on both sides
+    split: FloatArray  # (k, 2) inner nodes B_0 = X ... B_(k-1) on the split line, m
+    next_arcs: FloatArray  # (k,) arc positions of the stations after the apex that end at B_j, m
+    previous_arcs: FloatArray  # (k,) the same before the apex, m
+    record: dict  # what ``info["sharp_corners"]`` records of the corner
+
+
+def _meeting_point(regular_inner: FloatArray, apex_index: int, distance: FloatArray, window: float) -> FloatArray:
+    """The point X (2,) where the inner offsets of the two sides of a sharp corner meet, m.
+
+    ``regular_inner`` (n, 2) are the stations' mitred inner points, ``distance`` (n,) their signed arc
+    distances from the apex; the stations within ``window`` of the apex on each side form the two
+    inner polylines, both starting at the apex's inner point.
+    """
+    order_next = np.nonzero((distance > 0) & (distance <= window))[0]
+    order_next = order_next[np.argsort(distance[order_next])]
+    order_previous = np.nonzero((distance < 0) & (distance >= -window))[0]
+    order_previous = order_previous[np.argsort(-distance[order_previous])]
+    upper = np.vstack([regular_inner[apex_index], regular_inner[order_next]])
+    lower = np.vstack([regular_inner[apex_index], regular_inner[order_previous]])
+    return _first_crossing(upper, lower)
+
+
+def _split_sharp_corner(
+    contour: Contour,
+    settings: SectionMeshSettings,
+    depth: float,
+    stations: _RegularStations,
+    v: int,
+    interior_angle: float,
+) -> _Wedge:
+    """Rule 4 at the sharp corner of contour vertex v (interior angle in rad): the split line and its stations."""
+    arcs, vertex, regular_inner = stations.arcs, stations.vertex, stations.inner
+    perimeter = contour.perimeter
+    contour_arc = contour.arc_length()
+    apex_index = int(np.nonzero(vertex == v)[0][0])
+    apex = contour.points[v]
+    apex_arc = contour_arc[v]
+    window = 4.0 * depth / math.tan(0.5 * interior_angle) + 4.0 * settings.skin_element_size
+    distance = _signed_distance(arcs, apex_arc, perimeter)
+    meeting = _meeting_point(regular_inner, apex_index, distance, window)
+
+    # the two sides of the corner as dense polylines (arc positions unwrapped around the apex)
+    dense_distance = _signed_distance(contour_arc[:-1], apex_arc, perimeter)
+    reach = window + settings.skin_element_size
+    next_points, next_arcs = _corner_side(contour, apex_arc, dense_distance, reach, +1)
+    previous_points, previous_arcs = _corner_side(contour, apex_arc, dense_distance, reach, -1)
+    foot_next, foot_next_arc = _project(meeting[None], next_points, next_arcs)
+    foot_previous, foot_previous_arc = _project(meeting[None], previous_points, previous_arcs)
+    length = float(np.linalg.norm(meeting - apex))
+    n_wedge = max(1, round(length / settings.skin_element_size))
+    split = meeting[None] + (apex - meeting)[None] * (np.arange(n_wedge) / n_wedge)[:, None]
+    _, next_station_arcs = _project(split, next_points, next_arcs)
+    _, previous_station_arcs = _project(split, previous_points, previous_arcs)
+    margin = 0.5 * settings.skin_element_size
+    replaced = (distance > foot_previous_arc[0] - apex_arc - margin) & (distance < foot_next_arc[0] - apex_arc + margin)
+    replaced[apex_index] = False
+    record = {
+        "apex_m": apex.tolist(),
+        "meeting_point_m": meeting.tolist(),
+        "wedge_length_m": length,
+        "feet_m": [foot_previous[0].tolist(), foot_next[0].tolist()],
+        "wedge_columns_per_side": n_wedge,
+        "interior_angle_deg": math.degrees(interior_angle),
+    }
+    return _Wedge(apex_index, apex, replaced, split, next_station_arcs, previous_station_arcs, record)
+
+
+# --- the stations of rules 1, 3 and 4 --------------------------------------------------------------
+
+
+@dataclass(frozen=True)
 class _Stations:
     """Stations along the contour: outer points, arc positions, inner points, kind."""
 
     outer: FloatArray  # (n, 2)
     arc: FloatArray  # (n,) arc position from contour point 0, m (unwrapped into [0, perimeter))
-    inner: FloatArray  # (n, 2): NaN where the mitred offset applies
+    inner: FloatArray  # (n, 2): the end of each station's column (mitred offset or split-line node), m
     sharp_corners: list[dict]
-    wedge: NDArray[np.bool_]  # (n,): station of a sharp-corner wedge (inner point on the split line)
+    wedge: NDArray[np.bool_]  # (n,): station of a sharp-corner wedge (inner point on the split line or the apex)
 
 
 def _stations(contour: Contour, settings: SectionMeshSettings, depth: float) -> _Stations:
-    """Stations with their inner points (rules 1, 3 and 4 of the module docstring)."""
-    perimeter = contour.perimeter
-    arcs, vertex = _station_arcs(contour, settings)
+    """Stations with their inner points (rules 1, 3 and 4 of the module docstring), for a skin depth in m."""
+    arcs, vertex = _place_stations(contour, settings)
     if depth <= 0.0:
         n = len(arcs)
         return _Stations(_points_at(contour, arcs), arcs, np.full((n, 2), np.nan), [], np.zeros(n, dtype=bool))
-    turning = contour.turning_angles()
-    interior = math.pi - turning  # interior angle at each contour vertex
-    corner_vertices = [int(v) for v in vertex if v >= 0 and abs(turning[v]) > _CORNER_TURNING_RAD]
-    sharp_limit = math.radians(settings.sharp_corner_angle_deg)
-    sharp = [v for v in corner_vertices if interior[v] < sharp_limit]
-    mitred = [v for v in corner_vertices if interior[v] >= sharp_limit and interior[v] < math.pi]
-    contour_arc = contour.arc_length()
+    corners = _classified_corners(contour, vertex, settings)
+    arcs, vertex = _clear_mitred_corners(contour, arcs, vertex, corners, depth)
+    regular = _RegularStations(arcs, vertex, _mitred_offset(_points_at(contour, arcs), depth))
+    wedges = [_split_sharp_corner(contour, settings, depth, regular, v, corners.interior[v]) for v in corners.sharp]
+    return _stations_with_wedges(contour, arcs, wedges, depth)
 
-    def signed_distance(s: FloatArray, origin: float) -> FloatArray:
-        return np.mod(s - origin + 0.5 * perimeter, perimeter) - 0.5 * perimeter
 
-    keep = np.ones(len(arcs), dtype=bool)
-    for v in mitred:
-        clearance = _MITRE_CLEARANCE * depth / math.tan(0.5 * interior[v])
-        keep &= (np.abs(signed_distance(arcs, contour_arc[v])) >= clearance) | (vertex >= 0)
-    arcs, vertex = arcs[keep], vertex[keep]
+def _stations_with_wedges(contour: Contour, arcs: FloatArray, wedges: list[_Wedge], depth: float) -> _Stations:
+    """The stations at arc positions (n,) with each wedge's stations in place of those it replaces.
 
-    outer = _points_at(contour, arcs)
-    regular_inner = outer - depth * _mitre_vectors(outer)
-    extra_arcs, extra_inner, remove = [], [], np.zeros(len(arcs), dtype=bool)
+    The apex of a wedge keeps its station with a zero-depth column; every other station that is not
+    on a split line ends at the mitred offset of the final station polygon (rule 3).
+    """
+    perimeter = contour.perimeter
+    remove = np.zeros(len(arcs), dtype=bool)
     inner = np.full((len(arcs), 2), np.nan)  # NaN: mitred offset, computed on the final stations
-    records = []
-    for v in sharp:
-        apex_index = int(np.nonzero(vertex == v)[0][0])
-        apex = contour.points[v]
-        apex_arc = contour_arc[v]
-        half = 0.5 * interior[v]
-        window = 4.0 * depth / math.tan(half) + 4.0 * settings.skin_element_size
-        distance = signed_distance(arcs, apex_arc)
-        order_next = np.nonzero((distance > 0) & (distance <= window))[0]
-        order_next = order_next[np.argsort(distance[order_next])]
-        order_previous = np.nonzero((distance < 0) & (distance >= -window))[0]
-        order_previous = order_previous[np.argsort(-distance[order_previous])]
-        upper = np.vstack([regular_inner[apex_index], regular_inner[order_next]])
-        lower = np.vstack([regular_inner[apex_index], regular_inner[order_previous]])
-        meeting = _first_crossing(upper, lower)
-
-        # the two sides of the corner as dense polylines (arc positions unwrapped around the apex)
-        dense_distance = signed_distance(contour_arc[:-1], apex_arc)
-        reach = window + settings.skin_element_size
-
-        next_points, next_arcs = _corner_side(contour, apex_arc, dense_distance, reach, +1)
-        previous_points, previous_arcs = _corner_side(contour, apex_arc, dense_distance, reach, -1)
-        foot_next, foot_next_arc = _project(meeting[None], next_points, next_arcs)
-        foot_previous, foot_previous_arc = _project(meeting[None], previous_points, previous_arcs)
-        length = float(np.linalg.norm(meeting - apex))
-        n_wedge = max(1, round(length / settings.skin_element_size))
-        split = meeting[None] + (apex - meeting)[None] * (np.arange(n_wedge) / n_wedge)[:, None]
-        _, next_station_arcs = _project(split, next_points, next_arcs)
-        _, previous_station_arcs = _project(split, previous_points, previous_arcs)
-        margin = 0.5 * settings.skin_element_size
-        inside = (distance > foot_previous_arc[0] - apex_arc - margin) & (
-            distance < foot_next_arc[0] - apex_arc + margin
-        )
-        inside[apex_index] = False
-        remove |= inside
-        extra_arcs += [next_station_arcs, previous_station_arcs]
-        extra_inner += [split, split]
-        inner[apex_index] = apex  # zero-depth column at the apex
-        records.append(
-            {
-                "apex_m": apex.tolist(),
-                "meeting_point_m": meeting.tolist(),
-                "wedge_length_m": length,
-                "feet_m": [foot_previous[0].tolist(), foot_next[0].tolist()],
-                "wedge_columns_per_side": n_wedge,
-                "interior_angle_deg": math.degrees(interior[v]),
-            }
-        )
+    extra_arcs, extra_inner = [], []
+    for wedge in wedges:
+        remove |= wedge.replaced
+        extra_arcs += [wedge.next_arcs, wedge.previous_arcs]
+        extra_inner += [wedge.split, wedge.split]
+        inner[wedge.apex_index] = wedge.apex  # zero-depth column at the apex
     arcs_all = np.concatenate([arcs[~remove], *extra_arcs]) if extra_arcs else arcs
     inner_all = np.vstack([inner[~remove], *extra_inner]) if extra_inner else inner
     arcs_all = np.mod(arcs_all, perimeter)
     order = np.argsort(arcs_all, kind="stable")
     arcs_all, inner_all = arcs_all[order], inner_all[order]
-    wedge = ~np.isnan(inner_all[:, 0])
+    on_split_line = ~np.isnan(inner_all[:, 0])
     outer_all = _points_at(contour, arcs_all)
-    mitre_inner = outer_all - depth * _mitre_vectors(outer_all)
-    inner_all = np.where(np.isnan(inner_all), mitre_inner, inner_all)
-    return _Stations(outer_all, arcs_all, inner_all, records, wedge)
+    inner_all = np.where(np.isnan(inner_all), _mitred_offset(outer_all, depth), inner_all)
+    return _Stations(outer_all, arcs_all, inner_all, [wedge.record for wedge in wedges], on_split_line)
 
 
-# --- layers and materials ---------------------------------------------------------------------------
+# --- rule 2: layers and materials ------------------------------------------------------------------
 
 
-@dataclass
+@dataclass(frozen=True)
 class _Layers:
     """Through-thickness structure shared by every station."""
 
@@ -294,7 +394,8 @@ class _Layers:
         return float(self.levels[-1])
 
 
-def _layers(section: Section, elements_per_ply: int) -> _Layers:
+def _stack_layers(section: Section, elements_per_ply: int) -> _Layers:
+    """Rule 2: the through-thickness levels of the skin (the union of the ply interfaces), its sub-layers."""
     if section.skin is None:
         return _Layers(np.zeros(1), np.zeros(1), np.zeros(0, dtype=np.int64), np.zeros((0, 0), dtype=np.int64))
     depths = [0.0]
@@ -331,33 +432,206 @@ def _column_frames(outer: FloatArray) -> tuple[FloatArray, FloatArray, FloatArra
     return axis1, axis2, axis3
 
 
-# --- node merging, core meshing -----------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Elements:
+    """Elements of one topology with their material."""
+
+    connectivity: IntArray  # (n, k) node numbers in the whole mesh
+    stiffness: FloatArray  # (n, 6, 6) global-frame stiffness, Voigt order, Pa
+    density: FloatArray  # (n,) kg/m^3
+    labels: IntArray  # (n,) index into the mesh's label names
 
 
-def _merge_coincident(points: FloatArray, tolerance: float) -> tuple[IntArray, int]:
-    """Representative index (n,) of every point after merging points closer than tolerance."""
-    pairs = cKDTree(points).query_pairs(tolerance, output_type="ndarray")
-    n = len(points)
-    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n)) if len(pairs) else None
-    if graph is None:
-        return np.arange(n), n
-    count, component = connected_components(graph, directed=False)
-    return component.astype(np.int64), count
+def _no_elements(n_nodes: int) -> _Elements:
+    """No element of a topology with n_nodes nodes."""
+    return _Elements(
+        np.zeros((0, n_nodes), dtype=np.int64), np.zeros((0, 6, 6)), np.zeros(0), np.zeros(0, dtype=np.int64)
+    )
 
 
-def _collapse_degenerate(quads: IntArray) -> tuple[IntArray, IntArray, NDArray[np.bool_], NDArray[np.bool_]]:
-    """Split quads (n, 4) into genuine quads and triangles (a collapsed edge); drop the rest."""
-    same_next = quads == np.roll(quads, -1, axis=1)
-    n_same = same_next.sum(axis=1)
-    ordered = np.sort(quads, axis=1)
-    distinct = 1 + np.count_nonzero(np.diff(ordered, axis=1), axis=1)
-    is_quad = (n_same == 0) & (distinct == 4)
-    is_triangle = (n_same == 1) & (distinct == 3)
-    rows = quads[is_triangle]
-    drop = (np.argmax(same_next[is_triangle], axis=1) + 1) % 4  # the second node of the collapsed edge
-    keep = np.arange(4)[None, :] != drop[:, None]
-    triangle_array = rows[keep].reshape(-1, 3)
-    return quads[is_quad], triangle_array, is_quad, is_triangle
+@dataclass(frozen=True)
+class _Part:
+    """The nodes a part of the mesh (the skin or the core) adds, and its elements."""
+
+    nodes: FloatArray  # (m, 2) (x, z), m; numbered after those of the parts before it
+    quadrilaterals: _Elements
+    triangles: _Elements
+
+
+@dataclass(frozen=True)
+class _CoreBoundary:
+    """The closed node loop that bounds the core (counter-clockwise)."""
+
+    ids: IntArray  # (k,) node numbers in the skin part
+    points: FloatArray  # (k, 2) (x, z), m
+
+
+@dataclass(frozen=True)
+class _Skin:
+    """The skin's part of the mesh, the names of its plies and the boundary it leaves to the core."""
+
+    part: _Part
+    label_names: tuple[str, ...]  # "core" first (label 0), then one per laminate and ply
+    core_boundary: _CoreBoundary
+
+
+@dataclass(frozen=True)
+class _PlyAssignment:
+    """The material of every element of the skin's columns (n_columns, n_sub)."""
+
+    stiffness: FloatArray  # (n_columns, n_sub, 6, 6), Pa
+    density: FloatArray  # (n_columns, n_sub), kg/m^3
+    labels: IntArray  # (n_columns, n_sub)
+    filled: NDArray[np.bool_]  # (n_columns, n_sub): a ply, or the core below a thinner laminate
+    label_names: tuple[str, ...]
+
+    def elements(self, connectivity: IntArray, selected: NDArray[np.bool_]) -> _Elements:
+        """The filled elements chosen by ``selected`` (among the filled ones), with ``connectivity``."""
+        return _Elements(
+            connectivity,
+            self.stiffness[self.filled][selected],
+            self.density[self.filled][selected],
+            self.labels[self.filled][selected],
+        )
+
+
+def _column_nodes(section: Section, stations: _Stations, layers: _Layers) -> FloatArray:
+    """Rule 2: the nodes (n_stations, n_levels, 2) of every station's column, from outer to inner point, m.
+
+    The levels are a fraction of the column everywhere, except in sharp-corner wedges (rule 4).
+    """
+    column = stations.inner - stations.outer
+    length = np.linalg.norm(column, axis=1)
+    position = layers.fractions[None, :] * length[:, None]
+    if stations.wedge.any():
+        position = _compress_wedge_columns(section, stations, layers, position, length)
+    direction = column / np.where(length > 0, length, 1.0)[:, None]
+    return stations.outer[:, None, :] + position[:, :, None] * direction[:, None, :]
+
+
+def _compress_wedge_columns(
+    section: Section, stations: _Stations, layers: _Layers, position: FloatArray, length: FloatArray
+) -> FloatArray:
+    """Rule 4: node depths (n_stations, n_levels) with the wedge columns (of lengths (n_stations,)) compressed.
+
+    In a wedge column the local laminate keeps its thickness while there is room and the deeper (core)
+    levels are compressed first; where there is no room the plies share what there is.
+    """
+    level_depth = layers.fractions * layers.depth
+    contour, skin = section.contour, section.skin
+    station_region = skin.region_indices(*contour.region_coordinates(stations.arc))
+    region_thickness = np.array([region.laminate.thickness for region in skin.regions] + [layers.depth])
+    thickness = region_thickness[station_region]  # index -1 (no region) takes the full depth
+    compressed = position.copy()
+    for i in np.nonzero(stations.wedge)[0]:
+        t, available = thickness[i], length[i]
+        if available >= t and layers.depth > t * (1 + 1e-9):
+            core_share = (available - t) / (layers.depth - t)
+            compressed[i] = np.where(level_depth <= t, level_depth, t + (level_depth - t) * core_share)
+        else:
+            compressed[i] = np.minimum(level_depth * available / t, available)
+    return compressed
+
+
+def _column_quadrilaterals(ids: IntArray) -> IntArray:
+    """Rule 2: the elements (n_columns, n_sub, 4) between the column nodes ids (n_stations, n_levels).
+
+    Column i joins station i to i + 1 (counter-clockwise), sub-layer s joins level s to s + 1 (inward).
+    """
+    following = np.roll(np.arange(len(ids)), -1)
+    return np.stack(
+        [ids[:, None, :-1], ids[following][:, None, :-1], ids[following][:, None, 1:], ids[:, None, 1:]], axis=-1
+    )[:, 0]
+
+
+def _column_regions(section: Section, stations: _Stations) -> IntArray:
+    """Rule 2: the skin region (n_columns,) containing each column's mid-point; every column needs one."""
+    contour = section.contour
+    mid_arc = stations.arc + 0.5 * np.mod(np.roll(stations.arc, -1) - stations.arc, contour.perimeter)
+    region = section.skin.region_indices(*contour.region_coordinates(mid_arc))
+    if np.any(region < 0):
+        first = _points_at(contour, mid_arc[region < 0][:1])[0]
+        raise InputError(
+            f"{section.name}.skin.regions",
+            f"no skin region covers the contour near (x, z) = ({first[0]:.5g}, {first[1]:.5g}) m; "
+            "cover the whole contour (e.g. a last region without range)",
+        )
+    return region
+
+
+def _ply_angles(section: Section, laminate: Laminate, axis1: FloatArray, axis3: FloatArray) -> FloatArray:
+    """Ply angles (n_columns, n_plies) of a laminate in columns of axes 1 and 3 (n_columns, 3), deg."""
+    if section.skin.angle_reference is AngleReference.PLANFORM:
+        return local_ply_angles(laminate.angles_deg, axis1, axis3)
+    return np.broadcast_to(laminate.angles_deg, (len(axis1), len(laminate.plies)))
+
+
+def _ply_axes(angle_deg: FloatArray, axis1: FloatArray, axis2: FloatArray, axis3: FloatArray) -> FloatArray:
+    """Material axes (n, 3, 3) (columns: fibre, transverse, normal) of plies at angles (n,) deg from axis 1."""
+    theta = np.deg2rad(angle_deg)[:, None]
+    fibre = np.cos(theta) * axis1 + np.sin(theta) * axis2
+    transverse = -np.sin(theta) * axis1 + np.cos(theta) * axis2
+    return np.stack([fibre, transverse, axis3], axis=-1)
+
+
+def _assign_plies(section: Section, layers: _Layers, outer: FloatArray, region: IntArray) -> _PlyAssignment:
+    """Rule 2: each element of the columns takes its region's ply in its column's frame, or the core below.
+
+    ``outer`` (n_stations, 2) are the stations, ``region`` (n_columns,) the region of each column.
+    """
+    ply = layers.ply_of_region[region][:, layers.union_of_sublayer]  # (n_columns, n_sub)
+    axis1, axis2, axis3 = _column_frames(outer)
+    stiffness = np.zeros((*ply.shape, 6, 6))
+    density = np.zeros(ply.shape)
+    labels = np.zeros(ply.shape, dtype=np.int64)
+    present = ply >= 0
+    if section.core is not None:
+        stiffness[~present] = global_stiffness(section.core, CORE_AXES)
+        density[~present] = section.core.density
+    label_names = ["core"]
+    label_of: dict[tuple[str, int], int] = {}
+    for r, skin_region in enumerate(section.skin.regions):
+        columns = np.nonzero(region == r)[0]
+        if not len(columns):
+            continue
+        laminate = skin_region.laminate
+        angles = _ply_angles(section, laminate, axis1[columns], axis3[columns])
+        for p, layer_ply in enumerate(laminate.plies):
+            axes = _ply_axes(angles[:, p], axis1[columns], axis2[columns], axis3[columns])
+            column_stiffness = global_stiffness(layer_ply.material, axes)
+            key = (laminate.name, p)
+            if key not in label_of:
+                label_of[key] = len(label_names)
+                label_names.append(f"{laminate.name} ply {p} ({layer_ply.material.name})")
+            rows, sublayers = np.nonzero(ply[columns] == p)
+            stiffness[columns[rows], sublayers] = column_stiffness[rows]
+            density[columns[rows], sublayers] = layer_ply.material.density
+            labels[columns[rows], sublayers] = label_of[key]
+    filled = present | (section.core is not None)
+    return _PlyAssignment(stiffness, density, labels, filled, tuple(label_names))
+
+
+def _lay_skin(section: Section, stations: _Stations, layers: _Layers) -> _Skin:
+    """Rules 2, 4 and 6 for the skin: its nodes merged, its elements with their plies, checked."""
+    extent = float(np.ptp(section.contour.points, axis=0).max())
+    nodes, ids = _merged_nodes(_column_nodes(section, stations, layers), 1e-9 * extent)
+    region = _column_regions(section, stations)
+    plies = _assign_plies(section, layers, stations.outer, region)
+    quads = _column_quadrilaterals(ids)[plies.filled]
+    genuine, triangles, is_quad, is_triangle = _collapse_degenerate(quads)
+    _check_skin_elements(section, nodes, genuine, triangles)
+    part = _Part(nodes, plies.elements(genuine, is_quad), plies.elements(triangles, is_triangle))
+    return _Skin(part, plies.label_names, _skin_inner_boundary(section, stations, ids, nodes))
+
+
+def _bare_contour(stations: _Stations) -> _Skin:
+    """No skin: the stations are the mesh's first nodes and bound the core (rule 5)."""
+    n = len(stations.arc)
+    part = _Part(stations.outer, _no_elements(4), _no_elements(3))
+    return _Skin(part, ("core",), _CoreBoundary(np.arange(n), stations.outer))
+
+
+# --- rule 5: the core ------------------------------------------------------------------------------
 
 
 def _without_spikes(loop: list[int], start: int) -> list[int]:
@@ -376,6 +650,44 @@ def _without_spikes(loop: list[int], start: int) -> list[int]:
     return stack
 
 
+def _skin_inner_boundary(section: Section, stations: _Stations, ids: IntArray, nodes: FloatArray) -> _CoreBoundary:
+    """Rule 5: the skin's inner boundary (the core's), without the split lines of sharp corners; checked.
+
+    ``ids`` (n_stations, n_levels) number the column nodes in ``nodes`` (m, 2).
+    """
+    loop = ids[:, -1].tolist()
+    safe_start = 0  # start the loop away from every apex, so no spike straddles its ends
+    if stations.sharp_corners:
+        apexes = np.array([record["apex_m"] for record in stations.sharp_corners])
+        far = np.min(np.linalg.norm(stations.outer[:, None, :] - apexes[None], axis=2), axis=1)
+        safe_start = int(np.argmax(far))
+    inner_loop = _without_spikes(loop, safe_start)
+    inner_points = nodes[inner_loop]
+    _check_core_boundary(section, inner_points)
+    return _CoreBoundary(np.asarray(inner_loop), inner_points)
+
+
+def _mesh_core(section: Section, skin: _Skin, settings: SectionMeshSettings) -> _Part:
+    """Rule 5: the core meshed inside the skin's inner boundary, numbered after the skin's nodes."""
+    boundary = skin.core_boundary
+    interior, triangles, quads = _mesh_polygon(
+        boundary.points, settings.core_element_size, settings.core_growth, settings.core_quadrilaterals
+    )
+    mapping = np.concatenate([boundary.ids, len(skin.part.nodes) + np.arange(len(interior))])
+    core_stiffness = global_stiffness(section.core, CORE_AXES)
+
+    def core_elements(connectivity: IntArray) -> _Elements:
+        n = len(connectivity)
+        return _Elements(
+            mapping[connectivity],
+            np.broadcast_to(core_stiffness, (n, 6, 6)),
+            np.full(n, section.core.density),
+            np.zeros(n, dtype=np.int64),
+        )
+
+    return _Part(interior, core_elements(quads), core_elements(triangles))
+
+
 def _mesh_polygon(
     boundary: FloatArray, max_size: float, growth: float, quadrilaterals: bool
 ) -> tuple[FloatArray, IntArray, IntArray]:
@@ -383,6 +695,40 @@ def _mesh_polygon(
 
     Returns the interior nodes (m, 2) and the triangles and quadrilaterals, with node numbers < n for the
     boundary vertices (in order) and n + k for interior node k.
+    """
+    node_tags, coordinates, element_types, element_nodes = _generate_polygon_mesh(
+        boundary, max_size, growth, quadrilaterals
+    )
+    # gmsh tags -> our numbering: boundary vertices by position, the others appended
+    n = len(boundary)
+    tree = cKDTree(boundary)
+    distance, nearest = tree.query(coordinates)
+    tolerance = 1e-9 * float(np.ptp(boundary, axis=0).max())
+    on_boundary = distance <= tolerance
+    interior_index = np.cumsum(~on_boundary) - 1
+    local = np.where(on_boundary, nearest, n + interior_index)
+    tag_to_local = np.zeros(int(np.max(node_tags)) + 1, dtype=np.int64)
+    tag_to_local[np.asarray(node_tags, dtype=np.int64)] = local
+    triangles = np.zeros((0, 3), dtype=np.int64)
+    quads = np.zeros((0, 4), dtype=np.int64)
+    for element_type, nodes in zip(element_types, element_nodes, strict=True):
+        connectivity = tag_to_local[np.asarray(nodes, dtype=np.int64)]
+        if element_type == 2:
+            triangles = connectivity.reshape(-1, 3)
+        elif element_type == 3:
+            quads = connectivity.reshape(-1, 4)
+        else:
+            raise RuntimeError(f"unexpected gmsh element type {element_type}")
+    return coordinates[~on_boundary], triangles, quads
+
+
+def _generate_polygon_mesh(
+    boundary: FloatArray, max_size: float, growth: float, quadrilaterals: bool
+) -> tuple[IntArray, FloatArray, list[int], list[IntArray]]:
+    """gmsh's mesh of the polygon (n, 2): node tags (m,), their (x, z) (m, 2), element types and nodes.
+
+    Every edge is a transfinite curve of two nodes; the size grows from the boundary's spacing to
+    ``max_size`` (m) over (max_size - smallest boundary size) / growth (gmsh "Extend" field).
     """
     n = len(boundary)
     spacing = np.linalg.norm(np.roll(boundary, -1, axis=0) - boundary, axis=1)
@@ -419,27 +765,73 @@ def _mesh_polygon(
             raise RuntimeError(f"gmsh added {len(on_curves)} nodes on the core boundary")
         node_tags, coordinates, _ = gmsh.model.mesh.getNodes()
         coordinates = np.asarray(coordinates).reshape(-1, 3)[:, :2]
-        types, _, element_nodes = gmsh.model.mesh.getElements(2, surface)
-    # gmsh tags -> our numbering: boundary vertices by position, the others appended
-    tree = cKDTree(boundary)
-    distance, nearest = tree.query(coordinates)
-    tolerance = 1e-9 * float(np.ptp(boundary, axis=0).max())
-    on_boundary = distance <= tolerance
-    interior_index = np.cumsum(~on_boundary) - 1
-    local = np.where(on_boundary, nearest, n + interior_index)
-    tag_to_local = np.zeros(int(np.max(node_tags)) + 1, dtype=np.int64)
-    tag_to_local[np.asarray(node_tags, dtype=np.int64)] = local
-    triangles = np.zeros((0, 3), dtype=np.int64)
-    quads = np.zeros((0, 4), dtype=np.int64)
-    for element_type, nodes in zip(types, element_nodes, strict=True):
-        connectivity = tag_to_local[np.asarray(nodes, dtype=np.int64)]
-        if element_type == 2:
-            triangles = connectivity.reshape(-1, 3)
-        elif element_type == 3:
-            quads = connectivity.reshape(-1, 4)
-        else:
-            raise RuntimeError(f"unexpected gmsh element type {element_type}")
-    return coordinates[~on_boundary], triangles, quads
+        element_types, _, element_nodes = gmsh.model.mesh.getElements(2, surface)
+    return node_tags, coordinates, element_types, element_nodes
+
+
+# --- rule 6: node merging and checks ---------------------------------------------------------------
+
+
+def _merge_coincident(points: FloatArray, tolerance: float) -> tuple[IntArray, int]:
+    """Representative index (n,) of every point after merging points closer than tolerance."""
+    pairs = cKDTree(points).query_pairs(tolerance, output_type="ndarray")
+    n = len(points)
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n)) if len(pairs) else None
+    if graph is None:
+        return np.arange(n), n
+    count, component = connected_components(graph, directed=False)
+    return component.astype(np.int64), count
+
+
+def _merged_nodes(column_nodes: FloatArray, tolerance: float) -> tuple[FloatArray, IntArray]:
+    """Rule 6: the distinct nodes (m, 2) of the columns (n_stations, n_levels, 2) and each one's number.
+
+    Nodes closer than ``tolerance`` (m) are one: the shared split-line nodes, the collapsed apex column.
+    """
+    flat = column_nodes.reshape(-1, 2)
+    representative, _ = _merge_coincident(flat, tolerance)
+    nodes = np.zeros((int(representative.max()) + 1, 2))
+    nodes[representative] = flat
+    return nodes, representative.reshape(column_nodes.shape[:2])
+
+
+def _collapse_degenerate(quads: IntArray) -> tuple[IntArray, IntArray, NDArray[np.bool_], NDArray[np.bool_]]:
+    """Split quads (n, 4) into genuine quads and triangles (a collapsed edge); drop the rest."""
+    same_next = quads == np.roll(quads, -1, axis=1)
+    n_same = same_next.sum(axis=1)
+    ordered = np.sort(quads, axis=1)
+    distinct = 1 + np.count_nonzero(np.diff(ordered, axis=1), axis=1)
+    is_quad = (n_same == 0) & (distinct == 4)
+    is_triangle = (n_same == 1) & (distinct == 3)
+    rows = quads[is_triangle]
+    drop = (np.argmax(same_next[is_triangle], axis=1) + 1) % 4  # the second node of the collapsed edge
+    keep = np.arange(4)[None, :] != drop[:, None]
+    triangle_array = rows[keep].reshape(-1, 3)
+    return quads[is_quad], triangle_array, is_quad, is_triangle
+
+
+def _check_skin_elements(section: Section, nodes: FloatArray, quads: IntArray, triangles: IntArray) -> None:
+    """Rule 6: raise `InputError` where a skin element (connectivity into nodes (m, 2)) is inverted."""
+    for connectivity, kind in ((quads, "quadrilateral"), (triangles, "triangle")):
+        if not len(connectivity):
+            continue
+        p = nodes[connectivity]
+        previous, nxt = np.roll(p, 1, axis=1), np.roll(p, -1, axis=1)
+        corner = (nxt[..., 0] - p[..., 0]) * (previous[..., 1] - p[..., 1]) - (nxt[..., 1] - p[..., 1]) * (
+            previous[..., 0] - p[..., 0]
+        )
+        bad = np.any(corner <= 0.0, axis=1)
+        if bad.any():
+            raise _skin_too_thick(section, p[int(np.argmax(bad))].mean(axis=0), f"a skin {kind} is inverted")
+
+
+def _check_core_boundary(section: Section, points: FloatArray) -> None:
+    """Rule 6: raise `InputError` when the skin's inner boundary (k, 2) encloses nothing or crosses itself."""
+    if len(points) < 3 or polygon_properties(points)[0] <= 0:
+        raise _skin_too_thick(section, section.contour.points.mean(axis=0), "its inner surface encloses no area")
+    crossings = segments_intersections(points)
+    if crossings:
+        raise _skin_too_thick(section, points[crossings[0][0]], "its inner surface crosses itself")
 
 
 def _counter_clockwise(nodes: FloatArray, connectivity: IntArray) -> IntArray:
@@ -450,6 +842,47 @@ def _counter_clockwise(nodes: FloatArray, connectivity: IntArray) -> IntArray:
     out = connectivity.copy()
     out[area < 0] = out[area < 0, ::-1]
     return out
+
+
+def _assembled(parts: list[_Part]) -> tuple[FloatArray, tuple[ElementGroup, ...]]:
+    """Rule 6: the nodes and element groups of the parts, without the nodes in no element, renumbered.
+
+    Dropped: the merged duplicates and the empty layers of a hollow section.
+    """
+    nodes = np.vstack([part.nodes for part in parts])
+    quadrilaterals = [part.quadrilaterals for part in parts]
+    triangles = [part.triangles for part in parts]
+    quad_connectivity = np.vstack([elements.connectivity for elements in quadrilaterals])
+    triangle_connectivity = np.vstack([elements.connectivity for elements in triangles])
+    used = np.zeros(len(nodes), dtype=bool)
+    used[quad_connectivity.ravel()] = True
+    used[triangle_connectivity.ravel()] = True
+    renumber = np.cumsum(used) - 1
+    nodes = nodes[used]
+    groups = []
+    for kind, connectivity, blocks in (
+        (ElementKind.QUAD4, renumber[quad_connectivity], quadrilaterals),
+        (ElementKind.TRIANGLE3, renumber[triangle_connectivity], triangles),
+    ):
+        if len(connectivity):
+            groups.append(
+                ElementGroup(
+                    kind,
+                    _counter_clockwise(nodes, connectivity),
+                    np.concatenate([block.stiffness for block in blocks]),
+                    np.concatenate([block.density for block in blocks]),
+                    np.concatenate([block.labels for block in blocks]),
+                )
+            )
+    return nodes, tuple(groups)
+
+
+def _checked(section: Section, mesh: SectionMesh) -> SectionMesh:
+    """Rule 6: the mesh, or `InputError` listing what makes it unusable (`mesh_quality_errors`)."""
+    problems = mesh_quality_errors(mesh)
+    if problems:
+        raise InputError(f"{section.name} mesh", "; ".join(problems))
+    return mesh
 
 
 def _skin_too_thick(section: Section, where: FloatArray, what: str) -> InputError:
@@ -522,9 +955,9 @@ def estimate_section_mesh(section: Section, settings: SectionMeshSettings | None
     """
     settings = settings or SectionMeshSettings()
     contour = section.contour
-    arcs, _ = _station_arcs(contour, settings)
+    arcs, _ = _place_stations(contour, settings)
     stations = len(arcs)
-    layers = _layers(section, settings.elements_per_ply)
+    layers = _stack_layers(section, settings.elements_per_ply)
     sublayers = len(layers.fractions) - 1 if section.skin is not None else 0
     skin_elements = stations * sublayers
     nodes = stations * (sublayers + 1)
@@ -579,193 +1012,35 @@ def mesh_section(section: Section, settings: SectionMeshSettings | None = None) 
     """
     start = time.perf_counter()
     settings = settings or SectionMeshSettings()
-    contour = section.contour
-    layers = _layers(section, settings.elements_per_ply)
-    stations = _stations(contour, settings, layers.depth)
-    n_stations = len(stations.arc)
-    extent = float(np.ptp(contour.points, axis=0).max())
-    tolerance = 1e-9 * extent
-    label_names = ["core"]
-    label_of: dict[tuple[str, int], int] = {}
-
-    node_list = [stations.outer]
-    elements_quads, elements_triangles = [], []
-    quad_stiffness, triangle_stiffness = [], []
-    quad_density, triangle_density, quad_labels, triangle_labels = [], [], [], []
-    core_boundary = stations.outer
-    if section.skin is not None:
-        fractions = layers.fractions
-        n_levels = len(fractions)
-        # node positions along each column: a fraction of the column everywhere, except in sharp-corner
-        # wedges, where the local laminate keeps its thickness while there is room and the deeper
-        # (core) levels are compressed first; where there is no room the plies share what there is
-        column = stations.inner - stations.outer
-        length = np.linalg.norm(column, axis=1)
-        level_depth = fractions * layers.depth
-        position = fractions[None, :] * length[:, None]
-        if stations.wedge.any():
-            station_region = section.skin.region_indices(*contour.region_coordinates(stations.arc))
-            region_thickness = np.array([region.laminate.thickness for region in section.skin.regions] + [layers.depth])
-            thickness = region_thickness[station_region]  # index -1 (no region) takes the full depth
-            for i in np.nonzero(stations.wedge)[0]:
-                t, available = thickness[i], length[i]
-                if available >= t and layers.depth > t * (1 + 1e-9):
-                    core_share = (available - t) / (layers.depth - t)
-                    position[i] = np.where(level_depth <= t, level_depth, t + (level_depth - t) * core_share)
-                else:
-                    position[i] = np.minimum(level_depth * available / t, available)
-        direction = column / np.where(length > 0, length, 1.0)[:, None]
-        nodes = stations.outer[:, None, :] + position[:, :, None] * direction[:, None, :]
-        flat = nodes.reshape(-1, 2)
-        representative, _ = _merge_coincident(flat, tolerance)
-        ids = representative.reshape(n_stations, n_levels)
-
-        # element columns: station i -> i + 1 (counter-clockwise), sub-layer s -> s + 1 (inward)
-        following = np.roll(np.arange(n_stations), -1)
-        s = np.arange(n_levels - 1)
-        quads = np.stack(
-            [ids[:, None, :-1], ids[following][:, None, :-1], ids[following][:, None, 1:], ids[:, None, 1:]], axis=-1
-        )[:, 0]  # (n_columns, n_sub, 4)
-        mid_arc = stations.arc + 0.5 * np.mod(np.roll(stations.arc, -1) - stations.arc, contour.perimeter)
-        region = section.skin.region_indices(*contour.region_coordinates(mid_arc))
-        if np.any(region < 0):
-            first = _points_at(contour, mid_arc[region < 0][:1])[0]
-            raise InputError(
-                f"{section.name}.skin.regions",
-                f"no skin region covers the contour near (x, z) = ({first[0]:.5g}, {first[1]:.5g}) m; "
-                "cover the whole contour (e.g. a last region without range)",
-            )
-        ply = layers.ply_of_region[region][:, layers.union_of_sublayer[s]]  # (n_columns, n_sub)
-        axis1, axis2, axis3 = _column_frames(stations.outer)
-        stiffness = np.zeros((*ply.shape, 6, 6))
-        density = np.zeros(ply.shape)
-        labels = np.zeros(ply.shape, dtype=np.int64)
-        present = ply >= 0
-        if section.core is not None:
-            stiffness[~present] = global_stiffness(section.core, CORE_AXES)
-            density[~present] = section.core.density
-        for r, skin_region in enumerate(section.skin.regions):
-            columns = np.nonzero(region == r)[0]
-            if not len(columns):
-                continue
-            laminate = skin_region.laminate
-            if section.skin.angle_reference is AngleReference.PLANFORM:
-                angles = local_ply_angles(laminate.angles_deg, axis1[columns], axis3[columns])
-            else:
-                angles = np.broadcast_to(laminate.angles_deg, (len(columns), len(laminate.plies)))
-            for p, layer_ply in enumerate(laminate.plies):
-                theta = np.deg2rad(angles[:, p])[:, None]
-                fibre = np.cos(theta) * axis1[columns] + np.sin(theta) * axis2[columns]
-                transverse = -np.sin(theta) * axis1[columns] + np.cos(theta) * axis2[columns]
-                axes = np.stack([fibre, transverse, axis3[columns]], axis=-1)
-                column_stiffness = global_stiffness(layer_ply.material, axes)
-                key = (laminate.name, p)
-                if key not in label_of:
-                    label_of[key] = len(label_names)
-                    label_names.append(f"{laminate.name} ply {p} ({layer_ply.material.name})")
-                rows, sublayers = np.nonzero(ply[columns] == p)
-                stiffness[columns[rows], sublayers] = column_stiffness[rows]
-                density[columns[rows], sublayers] = layer_ply.material.density
-                labels[columns[rows], sublayers] = label_of[key]
-        filled = present | (section.core is not None)
-        quads, stiffness, density, labels = quads[filled], stiffness[filled], density[filled], labels[filled]
-        genuine, triangles, is_quad, is_triangle = _collapse_degenerate(quads)
-        merged_coordinates = np.zeros((int(representative.max()) + 1, 2))
-        merged_coordinates[representative] = flat
-        for connectivity, kind in ((genuine, "quadrilateral"), (triangles, "triangle")):
-            if not len(connectivity):
-                continue
-            p = merged_coordinates[connectivity]
-            previous, nxt = np.roll(p, 1, axis=1), np.roll(p, -1, axis=1)
-            corner = (nxt[..., 0] - p[..., 0]) * (previous[..., 1] - p[..., 1]) - (nxt[..., 1] - p[..., 1]) * (
-                previous[..., 0] - p[..., 0]
-            )
-            bad = np.any(corner <= 0.0, axis=1)
-            if bad.any():
-                raise _skin_too_thick(section, p[int(np.argmax(bad))].mean(axis=0), f"a skin {kind} is inverted")
-        node_list = [merged_coordinates]
-        elements_quads.append(genuine)
-        elements_triangles.append(triangles)
-        quad_stiffness.append(stiffness[is_quad])
-        triangle_stiffness.append(stiffness[is_triangle])
-        quad_density.append(density[is_quad])
-        triangle_density.append(density[is_triangle])
-        quad_labels.append(labels[is_quad])
-        triangle_labels.append(labels[is_triangle])
-
-        # the skin's inner boundary (the core boundary), without the split lines of sharp corners
-        loop = ids[:, -1].tolist()
-        safe_start = 0
-        if stations.sharp_corners:
-            apexes = np.array([record["apex_m"] for record in stations.sharp_corners])
-            far = np.min(np.linalg.norm(stations.outer[:, None, :] - apexes[None], axis=2), axis=1)
-            safe_start = int(np.argmax(far))
-        inner_loop = _without_spikes(loop, safe_start)
-        inner_points = merged_coordinates[inner_loop]
-        if len(inner_loop) < 3 or polygon_properties(inner_points)[0] <= 0:
-            raise _skin_too_thick(section, contour.points.mean(axis=0), "its inner surface encloses no area")
-        crossings = segments_intersections(inner_points)
-        if crossings:
-            raise _skin_too_thick(section, inner_points[crossings[0][0]], "its inner surface crosses itself")
-        core_boundary_ids = np.asarray(inner_loop)
-        core_boundary = inner_points
-    else:
-        core_boundary_ids = np.arange(n_stations)
+    layers = _stack_layers(section, settings.elements_per_ply)
+    stations = _stations(section.contour, settings, layers.depth)
+    skin = _lay_skin(section, stations, layers) if section.skin is not None else _bare_contour(stations)
     skin_time = time.perf_counter()
-
-    core_info = {}
-    if section.core is not None:
-        interior, triangles, quads = _mesh_polygon(
-            core_boundary, settings.core_element_size, settings.core_growth, settings.core_quadrilaterals
-        )
-        offset = len(node_list[0])
-        mapping = np.concatenate([core_boundary_ids, offset + np.arange(len(interior))])
-        node_list.append(interior)
-        core_stiffness = global_stiffness(section.core, CORE_AXES)
-        for connectivity, store_elements, store_stiffness, store_density, store_labels in (
-            (quads, elements_quads, quad_stiffness, quad_density, quad_labels),
-            (triangles, elements_triangles, triangle_stiffness, triangle_density, triangle_labels),
-        ):
-            store_elements.append(mapping[connectivity])
-            store_stiffness.append(np.broadcast_to(core_stiffness, (len(connectivity), 6, 6)))
-            store_density.append(np.full(len(connectivity), section.core.density))
-            store_labels.append(np.zeros(len(connectivity), dtype=np.int64))
-        core_info = {"core_quadrilaterals": len(quads), "core_triangles": len(triangles)}
+    core = _mesh_core(section, skin, settings) if section.core is not None else None
     core_time = time.perf_counter()
+    nodes, groups = _assembled([skin.part] if core is None else [skin.part, core])
+    times = {"skin": skin_time - start, "core": core_time - skin_time, "mesh": time.perf_counter() - start}
+    info = _mesh_info(section, settings, stations, layers, core, times)
+    return _checked(section, SectionMesh(nodes, groups, skin.label_names, info))
 
-    all_nodes = np.vstack(node_list)
-    quads_all = np.vstack(elements_quads) if elements_quads else np.zeros((0, 4), dtype=np.int64)
-    triangles_all = np.vstack(elements_triangles) if elements_triangles else np.zeros((0, 3), dtype=np.int64)
-    # drop nodes in no element (merged duplicates, empty layers of a hollow section) and renumber
-    used = np.zeros(len(all_nodes), dtype=bool)
-    used[quads_all.ravel()] = True
-    used[triangles_all.ravel()] = True
-    renumber = np.cumsum(used) - 1
-    all_nodes = all_nodes[used]
-    quads_all, triangles_all = renumber[quads_all], renumber[triangles_all]
-    groups = []
-    if len(quads_all):
-        groups.append(
-            ElementGroup(
-                ElementKind.QUAD4,
-                _counter_clockwise(all_nodes, quads_all),
-                np.concatenate(quad_stiffness),
-                np.concatenate(quad_density),
-                np.concatenate(quad_labels),
-            )
-        )
-    if len(triangles_all):
-        groups.append(
-            ElementGroup(
-                ElementKind.TRIANGLE3,
-                _counter_clockwise(all_nodes, triangles_all),
-                np.concatenate(triangle_stiffness),
-                np.concatenate(triangle_density),
-                np.concatenate(triangle_labels),
-            )
-        )
+
+def _mesh_info(
+    section: Section,
+    settings: SectionMeshSettings,
+    stations: _Stations,
+    layers: _Layers,
+    core: _Part | None,
+    times: dict[str, float],
+) -> dict:
+    """What ``SectionMesh.info`` records: the settings, the stations and layers, the corner rules, timings (s)."""
     spacing = np.linalg.norm(np.roll(stations.outer, -1, axis=0) - stations.outer, axis=1)
-    info = {
+    core_info = {}
+    if core is not None:
+        core_info = {
+            "core_quadrilaterals": len(core.quadrilaterals.connectivity),
+            "core_triangles": len(core.triangles.connectivity),
+        }
+    return {
         "section": section.name,
         "settings": {
             "skin_element_size_m": settings.skin_element_size,
@@ -776,16 +1051,11 @@ def mesh_section(section: Section, settings: SectionMeshSettings | None = None) 
             "core_quadrilaterals": settings.core_quadrilaterals,
             "core_growth": settings.core_growth,
         },
-        "stations": n_stations,
+        "stations": len(stations.arc),
         "station_spacing_m": {"min": float(spacing.min()), "max": float(spacing.max())},
         "skin_depth_m": layers.depth,
         "skin_sublayers": max(len(layers.fractions) - 1, 0),
         "sharp_corners": stations.sharp_corners,
         **core_info,
-        "time_s": {"skin": skin_time - start, "core": core_time - skin_time, "mesh": time.perf_counter() - start},
+        "time_s": times,
     }
-    mesh = SectionMesh(all_nodes, tuple(groups), tuple(label_names), info)
-    problems = mesh_quality_errors(mesh)
-    if problems:
-        raise InputError(f"{section.name} mesh", "; ".join(problems))
-    return mesh
