@@ -968,7 +968,7 @@ def estimate_section_mesh(section: Section, settings: SectionMeshSettings | None
         boundary_size = perimeter / stations
         smallest = float(np.min(np.diff(np.concatenate([arcs, [perimeter]]))))
         size = settings.core_element_size
-        reach = max(size - smallest, 0.0) / settings.core_growth  # gmsh's DistMax (`_mesh_polygon`)
+        reach = max(size - smallest, 0.0) / settings.core_growth  # gmsh's DistMax (`_generate_polygon_mesh`)
         extent = 2.0 * area / perimeter  # d*
         distance = np.linspace(0.0, extent, 2001)
         if size > boundary_size:
