@@ -1,6 +1,8 @@
 """Meshing a `Section`: structured ply layers laid inward from the contour, an unstructured core (gmsh).
 
-Rules (each one is what the code below does; it applies them as 1, 3, 4, 2, 6, 5, 6: the corners are settled on the stations before the layers are laid, and the skin is checked before the core is meshed against it):
+Rules (each one is what the code below does; it applies them as 1, 3, 4, 2, 6, 5, 6: the corners are
+settled on the stations before the layers are laid, and the skin is checked before the core is meshed
+against it):
 
 1. **Stations.** The contour is resampled into stations: its point 0, its leading edge and every corner
    (a vertex turning by more than 20 deg) are kept; between them stations are spaced by
