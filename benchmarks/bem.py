@@ -116,9 +116,7 @@ def depth_study(setup, depth_ratios, report: BenchmarkReport) -> dict:
     chord = setup.case.foil.chord
     rows = []
     influence = None
-    infinite = FlowSolver(
-        flow_problem(setup, FlowCondition(0.8, 4.0, 1.0), free_surface=FreeSurfaceModel.NONE)
-    ).solve()
+    infinite = FlowSolver(flow_problem(setup, FlowCondition(0.8, 4.0, 1.0), free_surface=FreeSurfaceModel.NONE)).solve()
     for speed in SPEEDS:
         for depth_ratio in depth_ratios:
             condition = FlowCondition(speed, 4.0, depth_ratio * chord)

@@ -317,18 +317,12 @@ def _section_compliance_1d(setup: Any) -> np.ndarray | None:
     return analyze(section_from_case(setup.case, y=0.0), setup.section_mesh).compliance
 
 
-def main(argv: list[str] | None = None) -> dict[str, Any]:
-    args = parse_arguments("Benchmark of the 3D reference foil (fem3d)", argv)
-    from fem3d.settings import MeshLevel
-    from foilfsi.setup import load_setup
+def _level_study(report: Any, quick: bool) -> dict[str, Any]:
+    """1. The mesh levels, each in a fresh process (peak memory per level), and their GCI; returns the
+    finest level that ran (the comparison level)."""
     from foiltools.gci import grid_convergence
 
-    setup = load_setup()
-    report = BenchmarkReport("fem3d")
-    start = time.perf_counter()
-
-    # 1. levels, each in a fresh process (peak memory per level)
-    names = ["coarse", "medium"] if args.quick else ["coarse", "medium", "fine"]
+    names = ["coarse", "medium"] if quick else ["coarse", "medium", "fine"]
     levels = []
     for name in names:
         record = _in_fresh_process("level_worker", name)
@@ -357,30 +351,33 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
                 report.add_case(f"GCI {load} station {key}", study.gci_fine, None, "fraction")
                 report.extra.setdefault("convergence", {})[f"{load}/{key}"] = study.as_dict()
                 print(f"GCI {load:20s} {key:24s} p = {study.observed_order:.2f} GCI = {100 * study.gci_fine:.3f} %")
+    return comparison
 
-    # 2. element choice
-    elements = element_study(setup, args.quick)
-    reference = report.extra.get("convergence", {}).get(f"{TIP_FORCE}/vertical_displacement_m", {}).get("extrapolated")
-    reference_twist = report.extra.get("convergence", {}).get(f"{TIP_FORCE}/twist_deg", {}).get("extrapolated")
+
+def _element_choice(report: Any, setup: Any, quick: bool) -> None:
+    """2. The element choice, with its errors against the levels' Richardson values when there are three."""
+    elements = element_study(setup, quick)
+    convergence = report.extra.get("convergence")
+    reference = convergence[f"{TIP_FORCE}/vertical_displacement_m"]["extrapolated"] if convergence else None
+    reference_twist = convergence[f"{TIP_FORCE}/twist_deg"]["extrapolated"] if convergence else None
     for row in elements:
+        errors = ""
         if reference:
             row["displacement_error"] = row["vertical_displacement_m"] / reference - 1.0
             row["twist_error"] = row["twist_deg"] / reference_twist - 1.0
+            errors = f" (errors {100 * row['displacement_error']:+.2f} %, {100 * row['twist_error']:+.2f} %)"
         print(
-            f"element {row['element']:5s} {row['sizes']}: {row['n_dofs']:7d} DOFs, w = {1e3 * row['vertical_displacement_m']:.3f} mm, "
-            f"twist = {row['twist_deg']:.4f} deg"
-            + (
-                f" (errors {100 * row['displacement_error']:+.2f} %, {100 * row['twist_error']:+.2f} %)"
-                if reference
-                else ""
-            )
+            f"element {row['element']:5s} {row['sizes']}: {row['n_dofs']:7d} DOFs, "
+            f"w = {1e3 * row['vertical_displacement_m']:.3f} mm, twist = {row['twist_deg']:.4f} deg{errors}"
         )
     report.extra["elements"] = elements
 
-    # 3. solvers
+
+def _solver_study(report: Any, quick: bool) -> None:
+    """3. The sparse solvers on the medium (and fine) system, each in a fresh process."""
     solver_rows = []
     with tempfile.TemporaryDirectory() as folder:
-        for level in ["medium"] if args.quick else ["medium", "fine"]:
+        for level in ["medium"] if quick else ["medium", "fine"]:
             path = Path(folder) / f"{level}.npz"
             n = _save_system(level, path)
             for solver in _available_solver_names():
@@ -400,46 +397,52 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
                     print(f"solver {solver:8s} {level:6s}: {row.get('error') or row.get('skipped')}")
     report.extra["solvers"] = solver_rows
 
-    # 4. 3D vs 1D
+
+def _beam_comparison(report: Any, setup: Any, comparison: dict[str, Any]) -> None:
+    """4. The 3D model at the comparison level against the linear beam: station values and times."""
     beam = comparison_1d(setup)
     if beam is None:
         print("3D vs 1D: foilfsi.structural_models is not available in this tree")
-    else:
-        ratios = {}
-        for load in LOADS:
-            three, one = comparison["results"][load], beam[load]
-            for key in ("vertical_displacement_m", "twist_deg"):
-                report.add_case(f"3D vs 1D {load} station {key}", three[key], one[key], key.split("_")[-1])
-            btr3 = three["twist_deg"] / three["vertical_displacement_m"]
-            btr1 = one["twist_deg"] / one["vertical_displacement_m"]
-            report.add_case(f"3D vs 1D {load} bend-twist ratio", btr3, btr1, "deg/m")
-            ratios[load] = {
-                "displacement": three["vertical_displacement_m"] / one["vertical_displacement_m"],
-                "twist": three["twist_deg"] / one["twist_deg"],
-                "bend_twist": btr3 / btr1,
-            }
-            print(
-                f"3D/1D {load:20s}: displacement {ratios[load]['displacement']:.4f}, twist {ratios[load]['twist']:.4f}, "
-                f"bend-twist ratio {ratios[load]['bend_twist']:.4f}"
-            )
-        report.extra["beam_1d"] = beam
-        report.extra["ratios_3d_over_1d"] = ratios
-        one_solve = np.mean([beam[load]["time_s"]["assemble"] + beam[load]["time_s"]["solve"] for load in LOADS])
-        # from nothing: the section stage and the beam's build, then one solve
-        stages = ("section", "clamp", "build", "solve")
-        one_total = np.mean([sum(beam[load]["time_s"][stage] for stage in stages) for load in LOADS])
-        three_times = comparison["time_s"]
-        three_solve = three_times["assemble"] + three_times["solve_one"]
-        three_total = three_times["mesh"] + three_solve
-        report.ratios["solve_time_3d_over_1d"] = three_solve / one_solve
-        report.ratios["total_time_3d_over_1d_with_section_analysis"] = three_total / one_total
+        return
+    ratios = {}
+    for load in LOADS:
+        three, one = comparison["results"][load], beam[load]
+        for key in ("vertical_displacement_m", "twist_deg"):
+            report.add_case(f"3D vs 1D {load} station {key}", three[key], one[key], key.split("_")[-1])
+        btr3 = three["twist_deg"] / three["vertical_displacement_m"]
+        btr1 = one["twist_deg"] / one["vertical_displacement_m"]
+        report.add_case(f"3D vs 1D {load} bend-twist ratio", btr3, btr1, "deg/m")
+        ratios[load] = {
+            "displacement": three["vertical_displacement_m"] / one["vertical_displacement_m"],
+            "twist": three["twist_deg"] / one["twist_deg"],
+            "bend_twist": btr3 / btr1,
+        }
         print(
-            f"time 3D/1D: assemble+solve {report.ratios['solve_time_3d_over_1d']:.0f}x, "
-            f"total (1D with its section analysis) {report.ratios['total_time_3d_over_1d_with_section_analysis']:.0f}x "
-            "(paper: about 250x)"
+            f"3D/1D {load:20s}: displacement {ratios[load]['displacement']:.4f}, twist {ratios[load]['twist']:.4f}, "
+            f"bend-twist ratio {ratios[load]['bend_twist']:.4f}"
         )
+    report.extra["beam_1d"] = beam
+    report.extra["ratios_3d_over_1d"] = ratios
+    one_solve = np.mean([beam[load]["time_s"]["assemble"] + beam[load]["time_s"]["solve"] for load in LOADS])
+    # from nothing: the section stage and the beam's build, then one solve
+    stages = ("section", "clamp", "build", "solve")
+    one_total = np.mean([sum(beam[load]["time_s"][stage] for stage in stages) for load in LOADS])
+    three_times = comparison["time_s"]
+    three_solve = three_times["assemble"] + three_times["solve_one"]
+    three_total = three_times["mesh"] + three_solve
+    report.ratios["solve_time_3d_over_1d"] = three_solve / one_solve
+    report.ratios["total_time_3d_over_1d_with_section_analysis"] = three_total / one_total
+    print(
+        f"time 3D/1D: assemble+solve {report.ratios['solve_time_3d_over_1d']:.0f}x, "
+        f"total (1D with its section analysis) {report.ratios['total_time_3d_over_1d_with_section_analysis']:.0f}x "
+        "(paper: about 250x)"
+    )
 
-    # 5. end effects
+
+def _end_effect_study(report: Any, setup: Any) -> None:
+    """5. The end effects at the medium level, and the 3D section compliance against the 2D analysis."""
+    from fem3d.settings import MeshLevel
+
     effects = end_effects(setup, MeshLevel.MEDIUM)
     compliance_1d = _section_compliance_1d(setup)
     if compliance_1d is not None:
@@ -463,7 +466,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         print(f"medium, {name}: {line}")
     report.extra["end_effects"] = effects
 
-    # 6. membrane cross-check
+
+def _membrane_cross_check(report: Any, setup: Any) -> None:
+    """6. The membrane skin against the shell skin."""
     membrane = membrane_check(setup)
     for row in membrane:
         for load in (TIP_FORCE, "tip-torque:5"):
@@ -471,6 +476,20 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             print(f"membrane/shell {row['sizes']} {load}: displacement ratio {ratio:.4f}")
     report.extra["membrane_check"] = membrane
 
+
+def main(argv: list[str] | None = None) -> dict[str, Any]:
+    args = parse_arguments("Benchmark of the 3D reference foil (fem3d)", argv)
+    from foilfsi.setup import load_setup
+
+    setup = load_setup()
+    report = BenchmarkReport("fem3d")
+    start = time.perf_counter()
+    comparison = _level_study(report, args.quick)
+    _element_choice(report, setup, args.quick)
+    _solver_study(report, args.quick)
+    _beam_comparison(report, setup, comparison)
+    _end_effect_study(report, setup)
+    _membrane_cross_check(report, setup)
     report.time_s["total"] = time.perf_counter() - start
     # The contract's peak_memory_mb is max(self, children) of ru_maxrss, and a child's ru_maxrss starts
     # from the parent's size at fork: the per-level and per-solver peaks above are the meaningful ones.

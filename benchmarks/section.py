@@ -153,7 +153,11 @@ def clamp_variant(coarsening: float, length: float, n_elements: int, first_eleme
     responses = []
     for clamp in (BeamClamp.FREE_WARPING, BeamClamp.RESTRAINED_WARPING):
         beam = beam_from_case(
-            case, dataclasses.replace(linear, clamp=clamp), setup.section_mesh, sections=sections, end_compliance=restraint
+            case,
+            dataclasses.replace(linear, clamp=clamp),
+            setup.section_mesh,
+            sections=sections,
+            end_compliance=restraint,
         )
         station = station_response(solve_linear(beam, named_loads(beam, case, parse_load("reference"))), 1.19, point)
         responses.append((station.vertical_displacement, station.twist))
