@@ -6,13 +6,15 @@ file.
 
 from __future__ import annotations
 
+import dataclasses
 import datetime
+import enum
 import fcntl
 import json
 import os
 import sys
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -109,19 +111,29 @@ def write_text_atomically(target: str | Path, text: str) -> Path:
     return Path(target)
 
 
+def _json_key(key: Any) -> str:
+    return str(key.value) if isinstance(key, enum.Enum) else str(key)
+
+
 def to_jsonable(value: Any) -> Any:
-    """Convert numpy scalars/arrays, enums, paths and dataclass-like values for json.dumps."""
-    if isinstance(value, dict):
-        return {str(k): to_jsonable(v) for k, v in value.items()}
+    """A JSON-ready copy of a value: numpy scalars and arrays as numbers and lists, enums as their values
+    (as keys too), paths as strings, non-finite floats as None (JSON has no NaN), and a dataclass as its
+    ``as_record()`` when it has one, else as the mapping of its fields."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        if hasattr(value, "as_record"):
+            return to_jsonable(value.as_record())
+        return {field.name: to_jsonable(getattr(value, field.name)) for field in dataclasses.fields(value)}
+    if isinstance(value, Mapping):
+        return {_json_key(k): to_jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
         return [to_jsonable(v) for v in value]
     if isinstance(value, np.ndarray):
         return to_jsonable(value.tolist())
     if isinstance(value, np.generic):
-        return value.item()
+        return to_jsonable(value.item())
     if isinstance(value, Path):
         return str(value)
-    if hasattr(value, "value") and hasattr(type(value), "__members__"):
+    if isinstance(value, enum.Enum):
         return value.value
     if isinstance(value, float) and not np.isfinite(value):
         return None

@@ -35,3 +35,34 @@ def test_unwritable_directory_is_an_input_error(tmp_path: Path) -> None:
     blocker.write_text("x", encoding="utf-8")
     with pytest.raises(InputError, match="--out: cannot write to directory"):
         ensure_writable_directory(blocker / "sub")
+
+
+def test_to_jsonable_serialises_results_at_the_edge() -> None:
+    """Dataclasses through their ``as_record`` (else their fields), enums as values (keys too), numpy
+    values as numbers, every non-finite float as null (JSON has no NaN)."""
+    import dataclasses
+    import enum
+    import json
+
+    import numpy as np
+
+    from foiltools.files import to_jsonable
+
+    class Kind(enum.Enum):
+        BEAM = "1d"
+
+    @dataclasses.dataclass(frozen=True)
+    class Plain:
+        kind: Kind
+        values: np.ndarray
+
+    @dataclasses.dataclass(frozen=True)
+    class Recorded:
+        x: float
+
+        def as_record(self) -> dict:
+            return {"x_m": self.x}
+
+    data = {Kind.BEAM: Plain(Kind.BEAM, np.array([1.0, np.nan])), "r": Recorded(2.0), "n": np.float64("nan")}
+    assert to_jsonable(data) == {"1d": {"kind": "1d", "values": [1.0, None]}, "r": {"x_m": 2.0}, "n": None}
+    json.dumps(to_jsonable(data), allow_nan=False)  # valid JSON
