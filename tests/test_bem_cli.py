@@ -79,8 +79,8 @@ def test_convergence_bem_writes_json_and_png(coarse_case_file, tmp_path, capsys,
     assert sizes == sorted(sizes, reverse=True)
     for name in ("cl", "cl_wake"):
         assert set(record["convergence"][name]) >= {"observed_order", "gci_fine", "extrapolated"}
-    assert (out / "bem-convergence.json").exists() and (out / "bem-convergence.png").stat().st_size > 1000
-    assert json.loads((out / "bem-convergence.json").read_text())["levels"] == record["levels"]
+    assert (out / "bem_convergence.json").exists() and (out / "bem_convergence.png").stat().st_size > 1000
+    assert json.loads((out / "bem_convergence.json").read_text())["levels"] == record["levels"]
     summary = check_convergence_recording(
         out / "bem_convergence.rrd",
         {f"convergence.{name}": study for name, study in record["convergence"].items()},

@@ -98,9 +98,9 @@ def test_convergence_study_writes_json_and_png(command: list[str], capsys, tmp_p
         assert len(quantities[name]["values"]) == len(record["levels"])
         assert quantities[name]["relative_change_to_finest"][-2] < 2e-3
     assert record["converged_level"] is not None
-    png = tmp_path / "section-convergence.png"
+    png = tmp_path / "section_convergence.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    on_disk = json.loads((tmp_path / "section-convergence.json").read_text(encoding="utf-8"))
+    on_disk = json.loads((tmp_path / "section_convergence.json").read_text(encoding="utf-8"))
     assert on_disk["quantities"]["K44"]["values"] == quantities["K44"]["values"]
     assert not list(tmp_path.glob(".*part*"))  # atomic writes left no temporary file
     summary = check_convergence_recording(

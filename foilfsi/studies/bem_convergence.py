@@ -8,7 +8,7 @@ case's free-surface model. The representative size is h = 1 / sqrt(foil side pan
 and CL (wake circulation) get the observed order, Richardson extrapolation and GCI of Roache (1994)
 (`foiltools.gci`).
 
-``run_convergence`` writes ``bem-convergence.json`` and ``bem-convergence.png`` atomically.
+The driver (`foilfsi.studies.mesh_convergence`) writes ``bem_convergence.json`` and ``bem_convergence.png``.
 """
 
 from __future__ import annotations
@@ -17,6 +17,8 @@ import dataclasses
 import math
 import time
 import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -24,10 +26,17 @@ import numpy as np
 
 from foilfsi.recording import ConvergenceLayout, QuantityGroup
 from foilfsi.setup import CaseSetup
-from foiltools.files import atomic_path, write_json_atomically
-from foiltools.gci import grid_convergence
+from foilfsi.studies.mesh_convergence import QuantitySeries, run_mesh_convergence
 
-__all__ = ["DEFAULT_FACTORS", "PAPER_GCI", "format_convergence", "levels_of", "recording_layout", "run_convergence"]
+__all__ = [
+    "DEFAULT_FACTORS",
+    "PAPER_GCI",
+    "BemConvergence",
+    "format_convergence",
+    "levels_of",
+    "recording_layout",
+    "run_convergence",
+]
 
 DEFAULT_FACTORS = (0.5, math.sqrt(0.5), 1.0)
 PAPER_GCI = 0.035
@@ -55,94 +64,101 @@ def levels_of(setup: CaseSetup, factors: tuple[float, ...] = DEFAULT_FACTORS) ->
     return cases
 
 
+@dataclass(frozen=True)
+class BemConvergence:
+    """The plan of the study (`foilfsi.studies.mesh_convergence.ConvergencePlan`): every panel count of
+    the case scaled by each factor, C_L at the validation condition."""
+
+    factors: tuple[float, ...] = DEFAULT_FACTORS
+    name: str = "bem"
+    figure_size: tuple[float, float] = (6.5, 4.5)
+
+    def levels(self, setup: CaseSetup) -> list[CaseSetup]:
+        """The scaled setups, coarsest first."""
+        return levels_of(setup, self.factors)
+
+    def solve(self, setup: CaseSetup, level: CaseSetup) -> dict[str, Any]:
+        """One level's panel counts, C_L (pressure and wake), induced drag, time and mesh warnings."""
+        from bem import FlowSolver, default_condition
+        from foilfsi.runs import flow_problem
+
+        start = time.perf_counter()
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            problem = flow_problem(level, default_condition(setup.case))
+        result = FlowSolver(problem).solve()
+        return {
+            "chordwise_panels": level.bem.chordwise_panels,
+            "spanwise_panels": level.bem.spanwise_panels,
+            "free_surface_panels": [level.free_surface.streamwise_panels, level.free_surface.spanwise_panels],
+            "n_panels": result.as_dict()["n_panels"],
+            "size": 1.0 / math.sqrt(level.bem.chordwise_panels * level.bem.spanwise_panels),
+            "cl": result.cl,
+            "cl_wake": result.cl_wake,
+            "cd_induced": result.cd_induced,
+            "time_s": time.perf_counter() - start,
+            "warnings": [str(w.message) for w in caught],
+        }
+
+    def size(self, record: Mapping[str, Any]) -> float:
+        """h = 1 / sqrt(foil side panels)."""
+        return float(record["size"])
+
+    def series(self, setup: CaseSetup, levels: Sequence[Mapping[str, Any]]) -> dict[str, QuantitySeries]:
+        """C_L from the pressure and from the wake circulation."""
+        return {name: QuantitySeries(tuple(level[name] for level in levels)) for name in ("cl", "cl_wake")}
+
+    def record(
+        self, setup: CaseSetup, levels: list[dict[str, Any]], quantities: dict[str, dict[str, Any]]
+    ) -> dict[str, Any]:
+        """The study's record (its quantities under ``convergence``)."""
+        from bem import default_condition
+
+        condition = default_condition(setup.case)
+        return {
+            "study": self.name,
+            "case": setup.name,
+            "condition": {
+                "speed_m_s": condition.speed,
+                "alpha_deg": condition.alpha_deg,
+                "depth_ratio": condition.depth / setup.case.foil.chord,
+                "free_surface": setup.bem.free_surface.value,
+            },
+            "factors": list(self.factors),
+            "levels": levels,
+            "convergence": quantities,
+            "paper_gci_cl": PAPER_GCI,
+        }
+
+    def draw(self, figure: Any, record: Mapping[str, Any]) -> None:
+        """C_L against the representative size, with the Richardson extrapolation."""
+        sizes = np.array([level["size"] for level in record["levels"]])
+        axes = figure.subplots()
+        for name, label in (("cl", "CL (pressure)"), ("cl_wake", "CL (wake circulation)")):
+            values = [level[name] for level in record["levels"]]
+            (line,) = axes.plot(sizes, values, "o-", label=label)
+            study = record["convergence"][name]
+            axes.plot([0.0], [study["extrapolated"]], "*", color=line.get_color(), markersize=10)
+            axes.plot([0.0, sizes[-1]], [study["extrapolated"], values[-1]], ":", color=line.get_color())
+        axes.set_xlabel("h = 1 / sqrt(foil side panels)")
+        axes.set_ylabel("CL")
+        study = record["convergence"]["cl"]
+        condition = record["condition"]
+        axes.set_title(
+            f"{record['case']}: U = {condition['speed_m_s']:g} m/s, h/c = {condition['depth_ratio']:.3g}, "
+            f"alpha = {condition['alpha_deg']:g} deg\nGCI(CL) = {100 * study['gci_fine']:.2g} % "
+            f"(paper: {100 * record['paper_gci_cl']:.3g} %), observed order {study['observed_order']:.2f}",
+            fontsize=9,
+        )
+        axes.set_xlim(left=-0.002)
+        axes.legend(fontsize=8)
+
+
 def run_convergence(
     setup: CaseSetup, out_dir: str | Path, factors: tuple[float, ...] = DEFAULT_FACTORS
 ) -> dict[str, Any]:
     """Solve each level, write the JSON record and the PNG plot into ``out_dir``, return the record."""
-    from bem import FlowSolver, default_condition
-    from foilfsi.runs import flow_problem
-
-    out = Path(out_dir)
-    condition = default_condition(setup.case)
-    levels = []
-    for level_case in levels_of(setup, factors):
-        start = time.perf_counter()
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            problem = flow_problem(level_case, condition)
-        result = FlowSolver(problem).solve()
-        levels.append(
-            {
-                "chordwise_panels": level_case.bem.chordwise_panels,
-                "spanwise_panels": level_case.bem.spanwise_panels,
-                "free_surface_panels": [
-                    level_case.free_surface.streamwise_panels,
-                    level_case.free_surface.spanwise_panels,
-                ],
-                "n_panels": result.as_dict()["n_panels"],
-                "size": 1.0 / math.sqrt(level_case.bem.chordwise_panels * level_case.bem.spanwise_panels),
-                "cl": result.cl,
-                "cl_wake": result.cl_wake,
-                "cd_induced": result.cd_induced,
-                "time_s": time.perf_counter() - start,
-                "warnings": [str(w.message) for w in caught],
-            }
-        )
-    sizes = np.array([level["size"] for level in levels])
-    studies = {}
-    for name in ("cl", "cl_wake"):
-        values = np.array([level[name] for level in levels])
-        studies[name] = grid_convergence(sizes, values).as_dict()
-    record = {
-        "study": "bem",
-        "case": setup.name,
-        "condition": {
-            "speed_m_s": condition.speed,
-            "alpha_deg": condition.alpha_deg,
-            "depth_ratio": condition.depth / setup.case.foil.chord,
-            "free_surface": setup.bem.free_surface.value,
-        },
-        "factors": list(factors),
-        "levels": levels,
-        "convergence": studies,
-        "paper_gci_cl": PAPER_GCI,
-        "files": {"json": str(out / "bem-convergence.json"), "png": str(out / "bem-convergence.png")},
-    }
-    _plot(record, out / "bem-convergence.png")
-    write_json_atomically(out / "bem-convergence.json", record)
-    return record
-
-
-def _plot(record: dict[str, Any], path: Path) -> None:
-    """CL against the representative size, with the Richardson extrapolation."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    sizes = np.array([level["size"] for level in record["levels"]])
-    figure = Figure(figsize=(6.5, 4.5))
-    FigureCanvasAgg(figure)
-    axes = figure.subplots()
-    for name, label in (("cl", "CL (pressure)"), ("cl_wake", "CL (wake circulation)")):
-        values = [level[name] for level in record["levels"]]
-        (line,) = axes.plot(sizes, values, "o-", label=label)
-        study = record["convergence"][name]
-        axes.plot([0.0], [study["extrapolated"]], "*", color=line.get_color(), markersize=10)
-        axes.plot([0.0, sizes[-1]], [study["extrapolated"], values[-1]], ":", color=line.get_color())
-    axes.set_xlabel("h = 1 / sqrt(foil side panels)")
-    axes.set_ylabel("CL")
-    study = record["convergence"]["cl"]
-    condition = record["condition"]
-    axes.set_title(
-        f"{record['case']}: U = {condition['speed_m_s']:g} m/s, h/c = {condition['depth_ratio']:.3g}, "
-        f"alpha = {condition['alpha_deg']:g} deg\nGCI(CL) = {100 * study['gci_fine']:.2g} % "
-        f"(paper: {100 * record['paper_gci_cl']:.3g} %), observed order {study['observed_order']:.2f}",
-        fontsize=9,
-    )
-    axes.set_xlim(left=-0.002)
-    axes.legend(fontsize=8)
-    figure.tight_layout()
-    with atomic_path(path) as temporary:
-        figure.savefig(temporary, format="png", dpi=120)
+    return run_mesh_convergence(BemConvergence(tuple(factors)), setup, out_dir)
 
 
 def format_convergence(record: dict[str, Any]) -> str:

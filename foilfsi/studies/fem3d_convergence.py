@@ -4,24 +4,25 @@ The three mesh levels of the case (coarse, medium, fine: a uniform refinement ra
 the chord, across the thickness and along the span) are solved under the three named loads of the
 1D-vs-3D comparison; for the station's vertical displacement and twist the study gives the observed
 order, the Richardson extrapolation and the grid convergence index (Roache 1994, Celik et al. 2008,
-`foiltools.gci`). Each level is factorised once and solves the three loads. Results go to
-``fem3d_convergence.json`` and ``fem3d_convergence.png`` in the output directory (atomic writes).
+`foiltools.gci`). Each level is factorised once and solves the three loads. The driver
+(`foilfsi.studies.mesh_convergence`) writes ``fem3d_convergence.json`` and ``fem3d_convergence.png``.
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from fem3d.settings import MeshLevel
 from foilfsi.recording import ConvergenceLayout, QuantityGroup
 from foilfsi.setup import CaseSetup
-from foiltools.files import atomic_path, write_json_atomically
-from foiltools.gci import grid_convergence
+from foilfsi.studies.mesh_convergence import QuantitySeries, run_mesh_convergence
 from hydrofoil import parse_load
 
-__all__ = ["COMPARISON_LOADS", "format_convergence", "recording_layout", "run_convergence", "solve_levels"]
+__all__ = ["COMPARISON_LOADS", "Fem3dConvergence", "format_convergence", "recording_layout", "run_convergence"]
 
 COMPARISON_LOADS = ("reference", "tip-force:100@0.25", "tip-torque:5")
 QUANTITIES = (
@@ -30,26 +31,34 @@ QUANTITIES = (
 )
 
 
-def solve_levels(
-    setup: CaseSetup, levels: tuple[MeshLevel, ...] = tuple(MeshLevel), loads: tuple[str, ...] = COMPARISON_LOADS
-) -> list[dict[str, Any]]:
-    """Build each level once and solve every load: a list of per-level records (coarsest first)."""
-    from fem3d import build_foil_model, foil_mesh
+@dataclass(frozen=True)
+class Fem3dConvergence:
+    """The plan of the study (`foilfsi.studies.mesh_convergence.ConvergencePlan`): the case's three mesh
+    levels, each factorised once and solved under the named loads."""
 
-    out = []
-    for level in levels:
+    name: str = "fem3d"
+    loads: tuple[str, ...] = COMPARISON_LOADS
+    figure_size: tuple[float, float] = (4.2 * len(COMPARISON_LOADS), 6.4)
+
+    def levels(self, setup: CaseSetup) -> tuple[MeshLevel, ...]:
+        """Coarse, medium, fine."""
+        return tuple(MeshLevel)
+
+    def solve(self, setup: CaseSetup, level: MeshLevel) -> dict[str, Any]:
+        """Mesh, build and factorise the level, solve every load: the level's station and tip results."""
+        from fem3d import build_foil_model, foil_mesh
+
         start = time.perf_counter()
         mesh = foil_mesh(setup.case, level, settings=setup.fem3d)
         meshed = time.perf_counter()
         model = build_foil_model(setup.case, mesh, settings=setup.fem3d)
         results = {}
         solve_time = model.times["factorize"]
-        for name in loads:
+        for name in self.loads:
             solve_start = time.perf_counter()
             response = model.solve(model.load_vector(parse_load(name)))
             solve_time += time.perf_counter() - solve_start
-            station = model.station_motion(response)
-            tip = model.tip_motion(response)
+            station, tip = model.station_motion(response), model.tip_motion(response)
             results[name] = {
                 "vertical_displacement_m": station.vertical_displacement,
                 "twist_deg": station.twist_deg,
@@ -57,79 +66,71 @@ def solve_levels(
                 "tip_twist_deg": tip.twist_deg,
                 "backward_error": response.backward_error,
             }
-        out.append(
-            {
-                "level": level.value,
-                "n_dofs": model.n_dofs,
-                "n_tetrahedra": len(mesh.tetrahedra),
-                "element_size_m": mesh.element_size,
-                "time_s": {
-                    "mesh": meshed - start,
-                    "assemble": model.times["assemble"],
-                    "solve": solve_time,
-                    "total": time.perf_counter() - start,
-                },
-                "results": results,
-            }
-        )
-        del model
-    return out
+        return {
+            "level": level.value,
+            "n_dofs": model.n_dofs,
+            "n_tetrahedra": len(mesh.tetrahedra),
+            "element_size_m": mesh.element_size,
+            "time_s": {
+                "mesh": meshed - start,
+                "assemble": model.times["assemble"],
+                "solve": solve_time,
+                "total": time.perf_counter() - start,
+            },
+            "results": results,
+        }
 
+    def size(self, record: Mapping[str, Any]) -> float:
+        """The level's element size, m."""
+        return float(record["element_size_m"])
 
-def _plot(record: dict[str, Any], path: Path) -> None:
-    import matplotlib
+    def series(self, setup: CaseSetup, levels: Sequence[Mapping[str, Any]]) -> dict[str, QuantitySeries]:
+        """The station's vertical displacement and twist under each load."""
+        return {
+            f"{load}/{key}": QuantitySeries(tuple(level["results"][load][key] for level in levels))
+            for load in self.loads
+            for key, *_ in QUANTITIES
+        }
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    def record(
+        self, setup: CaseSetup, levels: list[dict[str, Any]], quantities: dict[str, dict[str, Any]]
+    ) -> dict[str, Any]:
+        """The study's record."""
+        return {
+            "study": self.name,
+            "case": setup.name,
+            "loads": list(self.loads),
+            "levels": levels,
+            "quantities": quantities,
+            "gci_fine_max": max(q["gci_fine"] for q in quantities.values()),
+            "comparison_level": MeshLevel.FINE.value,
+        }
 
-    loads = record["loads"]
-    figure, axes = plt.subplots(len(QUANTITIES), len(loads), figsize=(4.2 * len(loads), 6.4), squeeze=False)
-    for row, (key, label, scale, unit) in enumerate(QUANTITIES):
-        for col, load in enumerate(loads):
-            study = record["quantities"][f"{load}/{key}"]
-            ax = axes[row][col]
-            h = [1e3 * s for s in study["sizes"]]
-            ax.plot(h, [scale * v for v in study["values"]], "o-", label="3D levels")
-            ax.axhline(scale * study["extrapolated"], color="k", ls="--", lw=0.8, label="Richardson")
-            ax.set_xlabel("element size h (mm)")
-            ax.set_ylabel(f"{label} ({unit})")
-            order = study["observed_order"]
-            ax.set_title(f"{load}\np = {order:.2f}, GCI = {100 * study['gci_fine']:.2f} %", fontsize=9)
-            ax.invert_xaxis()
-            ax.grid(alpha=0.3)
-    axes[0][0].legend(fontsize=8)
-    figure.suptitle(f"fem3d mesh convergence, case {record['case']}")
-    figure.tight_layout()
-    with atomic_path(path) as temporary:
-        figure.savefig(temporary, dpi=110, format="png")
-    plt.close(figure)
+    def draw(self, figure: Any, record: Mapping[str, Any]) -> None:
+        """Each quantity against the element size under each load, with its Richardson value."""
+        loads = record["loads"]
+        axes = figure.subplots(len(QUANTITIES), len(loads), squeeze=False)
+        for row, (key, label, scale, unit) in enumerate(QUANTITIES):
+            for col, load in enumerate(loads):
+                study = record["quantities"][f"{load}/{key}"]
+                ax = axes[row][col]
+                h = [1e3 * s for s in study["sizes"]]
+                ax.plot(h, [scale * v for v in study["values"]], "o-", label="3D levels")
+                ax.axhline(scale * study["extrapolated"], color="k", ls="--", lw=0.8, label="Richardson")
+                ax.set_xlabel("element size h (mm)")
+                ax.set_ylabel(f"{label} ({unit})")
+                ax.set_title(
+                    f"{load}\np = {study['observed_order']:.2f}, GCI = {100 * study['gci_fine']:.2f} %", fontsize=9
+                )
+                ax.invert_xaxis()
+                ax.grid(alpha=0.3)
+        axes[0][0].legend(fontsize=8)
+        figure.suptitle(f"fem3d mesh convergence, case {record['case']}")
 
 
 def run_convergence(setup: CaseSetup, out_dir: str | Path) -> dict[str, Any]:
     """Solve the three levels, compute order/GCI of the station results, write JSON and PNG."""
-    out = Path(out_dir)
-    start = time.perf_counter()
-    levels = solve_levels(setup)
-    quantities = {}
-    for load in COMPARISON_LOADS:
-        for key, *_ in QUANTITIES:
-            sizes = [level["element_size_m"] for level in levels]
-            values = [level["results"][load][key] for level in levels]
-            quantities[f"{load}/{key}"] = grid_convergence(sizes, values).as_dict()
-    record = {
-        "study": "fem3d",
-        "case": setup.name,
-        "loads": list(COMPARISON_LOADS),
-        "levels": levels,
-        "quantities": quantities,
-        "gci_fine_max": max(q["gci_fine"] for q in quantities.values()),
-        "comparison_level": MeshLevel.FINE.value,
-        "time_s": time.perf_counter() - start,
-        "files": {"json": str(out / "fem3d_convergence.json"), "png": str(out / "fem3d_convergence.png")},
-    }
-    _plot(record, out / "fem3d_convergence.png")
-    write_json_atomically(out / "fem3d_convergence.json", record)
-    return record
+    return run_mesh_convergence(Fem3dConvergence(), setup, out_dir)
 
 
 def format_convergence(record: dict[str, Any]) -> str:

@@ -10,7 +10,8 @@ sqrt(K_ii K_jj) and centre coordinates below 1e-6 of the chord are symmetry zero
 their GCI is not computed. The converged level is the coarsest whose significant terms are all within
 0.2 % of the finest level.
 
-``run_convergence`` writes ``section-convergence.json`` and ``section-convergence.png`` atomically.
+The driver (`foilfsi.studies.mesh_convergence`) writes ``section_convergence.json`` and
+``section_convergence.png``.
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ from __future__ import annotations
 import itertools
 import math
 import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -25,10 +28,16 @@ import numpy as np
 
 from foilfsi.recording import ConvergenceLayout, QuantityGroup
 from foilfsi.setup import CaseSetup
-from foiltools.files import atomic_path, write_json_atomically
-from foiltools.gci import grid_convergence
+from foilfsi.studies.mesh_convergence import QuantitySeries, run_mesh_convergence
 
-__all__ = ["CONVERGED_TOLERANCE", "DEFAULT_FACTORS", "format_convergence", "recording_layout", "run_convergence"]
+__all__ = [
+    "CONVERGED_TOLERANCE",
+    "DEFAULT_FACTORS",
+    "SectionConvergence",
+    "format_convergence",
+    "recording_layout",
+    "run_convergence",
+]
 
 DEFAULT_FACTORS = (0.25, 0.5, 1.0, 2.0)
 CONVERGED_TOLERANCE = 2e-3
@@ -51,67 +60,6 @@ def _term_names() -> list[tuple[str, int, int]]:
     return [(f"K{i + 1}{j + 1}", i, j) for i in range(6) for j in range(i, 6)]
 
 
-def analyze_levels(setup: CaseSetup, factors: tuple[float, ...] = DEFAULT_FACTORS) -> list[dict[str, Any]]:
-    """Analyse the case's root section on each refinement level (coarsest first)."""
-    from beam1d.section import analyze, section_from_case
-
-    section = section_from_case(setup.case)
-    levels = []
-    for factor in factors:
-        settings = setup.section_mesh.refined(factor)
-        start = time.perf_counter()
-        properties = analyze(section, settings)
-        elapsed = time.perf_counter() - start
-        stiffness = properties.stiffness_about(properties.shear_center)
-        levels.append(
-            {
-                "factor": factor,
-                "skin_element_size_m": settings.skin_element_size,
-                "elements_per_ply": settings.elements_per_ply,
-                "core_element_size_m": settings.core_element_size,
-                "max_turning_angle_deg": settings.max_turning_angle_deg,
-                "n_elements": properties.n_elements,
-                "n_nodes": properties.info["n_nodes"],
-                "time_s": elapsed,
-                "time_breakdown_s": properties.info["time_s"],
-                "stiffness": stiffness,
-                "shear_center_m": properties.shear_center,
-                "tension_center_m": properties.tension_center,
-                "mass_per_length_kg_m": properties.mass_per_length,
-            }
-        )
-    return levels
-
-
-def _quantities(levels: list[dict[str, Any]], chord: float) -> dict[str, dict[str, Any]]:
-    finest = levels[-1]["stiffness"]
-    diagonal = np.sqrt(np.abs(np.outer(np.diag(finest), np.diag(finest))))
-    series: dict[str, tuple[np.ndarray, bool]] = {}
-    for name, i, j in _term_names():
-        values = np.array([level["stiffness"][i, j] for level in levels])
-        significant = i == j or abs(finest[i, j]) > NEGLIGIBLE_COUPLING * diagonal[i, j]
-        series[name] = (values, significant)
-    for key in ("shear_center", "tension_center"):
-        for axis, label in enumerate(("x", "z")):
-            values = np.array([level[f"{key}_m"][axis] for level in levels])
-            series[f"{key}_{label}_m"] = (values, abs(values[-1]) > NEGLIGIBLE_COUPLING * chord)
-    sizes = np.array([level["skin_element_size_m"] for level in levels])
-    quantities = {}
-    for name, (values, significant) in series.items():
-        record: dict[str, Any] = {"values": values.tolist(), "significant": bool(significant)}
-        record["relative_change_to_finest"] = (np.abs(values - values[-1]) / max(abs(values[-1]), 1e-300)).tolist()
-        if significant and len(values) >= 3:
-            study = grid_convergence(sizes, values).as_dict()
-            record.update(
-                {
-                    key: study[key]
-                    for key in ("observed_order", "extrapolated", "gci_fine", "gci_levels", "relative_changes")
-                }
-            )
-        quantities[name] = record
-    return quantities
-
-
 def _converged_level(quantities: dict[str, dict[str, Any]], n_levels: int) -> int | None:
     significant = [q for q in quantities.values() if q["significant"]]
     for level in range(n_levels):
@@ -120,48 +68,122 @@ def _converged_level(quantities: dict[str, dict[str, Any]], n_levels: int) -> in
     return None
 
 
-def _plot(record: dict[str, Any], path: Path) -> None:
-    """Relative difference to the finest level of the main terms against the skin element size."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+@dataclass(frozen=True)
+class SectionConvergence:
+    """The plan of the study (`foilfsi.studies.mesh_convergence.ConvergencePlan`): the case's root section
+    analysed with its ``[mesh.section]`` sizes scaled by each factor."""
 
-    sizes = np.array([level["skin_element_size_m"] for level in record["levels"]]) * 1e3
-    figure = Figure(figsize=(11, 4.5))
-    FigureCanvasAgg(figure)
-    left, right = figure.subplots(1, 2)
-    for name, (_, label) in MAIN_TERMS.items():
-        quantity = record["quantities"][name]
-        change = np.asarray(quantity["relative_change_to_finest"][:-1])
-        left.loglog(sizes[:-1], np.maximum(change, 1e-12), "o-", label=label)
-        values = np.asarray(quantity["values"])
-        right.semilogx(sizes, values / values[-1], "o-", label=label)
-    left.axhline(CONVERGED_TOLERANCE, color="k", linestyle="--", linewidth=0.8, label="0.2 %")
-    left.set_xlabel("skin element size (mm)")
-    left.set_ylabel("|f - f_finest| / |f_finest|")
-    left.set_title("difference to the finest level")
-    left.invert_xaxis()
-    left.legend(fontsize=7, loc="lower left")
-    right.set_xlabel("skin element size (mm)")
-    right.set_ylabel("f / f_finest")
-    right.set_title(f"{record['case']}: stiffness about the shear centre")
-    right.invert_xaxis()
-    for axes in (left, right):
-        axes.set_xticks(sizes, [f"{size:.3g}" for size in sizes])
-        axes.minorticks_off()
-    figure.tight_layout()
-    with atomic_path(path) as temporary:
-        figure.savefig(temporary, format="png", dpi=120)
+    factors: tuple[float, ...] = DEFAULT_FACTORS
+    name: str = "section"
+    figure_size: tuple[float, float] = (11.0, 4.5)
+
+    def levels(self, setup: CaseSetup) -> list[tuple[float, Any]]:
+        """Each factor and its refined section-mesh settings, coarsest first."""
+        return [(factor, setup.section_mesh.refined(factor)) for factor in self.factors]
+
+    def solve(self, setup: CaseSetup, level: tuple[float, Any]) -> dict[str, Any]:
+        """Analyse the root section with these mesh settings: sizes, stiffness about the shear centre, centres."""
+        from beam1d.section import analyze, section_from_case
+
+        factor, settings = level
+        start = time.perf_counter()
+        properties = analyze(section_from_case(setup.case), settings)
+        elapsed = time.perf_counter() - start
+        return {
+            "factor": factor,
+            "skin_element_size_m": settings.skin_element_size,
+            "elements_per_ply": settings.elements_per_ply,
+            "core_element_size_m": settings.core_element_size,
+            "max_turning_angle_deg": settings.max_turning_angle_deg,
+            "n_elements": properties.n_elements,
+            "n_nodes": properties.info["n_nodes"],
+            "time_s": elapsed,
+            "time_breakdown_s": properties.info["time_s"],
+            "stiffness": properties.stiffness_about(properties.shear_center),
+            "shear_center_m": properties.shear_center,
+            "tension_center_m": properties.tension_center,
+            "mass_per_length_kg_m": properties.mass_per_length,
+        }
+
+    def size(self, record: Mapping[str, Any]) -> float:
+        """The skin element size, m."""
+        return float(record["skin_element_size_m"])
+
+    def series(self, setup: CaseSetup, levels: Sequence[Mapping[str, Any]]) -> dict[str, QuantitySeries]:
+        """Every stiffness term (the couplings significant above `NEGLIGIBLE_COUPLING` of the diagonal's
+        geometric mean) and the shear and tension centres (significant above that fraction of the chord)."""
+        finest = np.asarray(levels[-1]["stiffness"])
+        diagonal = np.sqrt(np.abs(np.outer(np.diag(finest), np.diag(finest))))
+        series = {}
+        for name, i, j in _term_names():
+            significant = i == j or abs(finest[i, j]) > NEGLIGIBLE_COUPLING * diagonal[i, j]
+            series[name] = QuantitySeries(tuple(float(level["stiffness"][i, j]) for level in levels), bool(significant))
+        for key in ("shear_center", "tension_center"):
+            for axis, label in enumerate(("x", "z")):
+                values = tuple(float(level[f"{key}_m"][axis]) for level in levels)
+                significant = abs(values[-1]) > NEGLIGIBLE_COUPLING * setup.case.foil.chord
+                series[f"{key}_{label}_m"] = QuantitySeries(values, bool(significant))
+        return series
+
+    def record(
+        self, setup: CaseSetup, levels: list[dict[str, Any]], quantities: dict[str, dict[str, Any]]
+    ) -> dict[str, Any]:
+        """The study's record: each quantity also with its relative change to the finest level, and the
+        coarsest level whose significant quantities are all within `CONVERGED_TOLERANCE` of the finest."""
+        for quantity in quantities.values():
+            values = np.asarray(quantity["values"])
+            quantity["relative_change_to_finest"] = (
+                np.abs(values - values[-1]) / max(abs(values[-1]), 1e-300)
+            ).tolist()
+        return {
+            "study": self.name,
+            "case": setup.name,
+            "representative_size": "skin_element_size_m",
+            "order": list(ORDER_NAMES),
+            "reference_point": "shear centre of each level",
+            "core_modulus_pa": setup.case.core.e1 if setup.case.core is not None else None,
+            "k45_scale": setup.beam.k45_scale,
+            "k45_scale_applied": False,  # a mesh study of the section itself; the beam applies the factor
+            "levels": levels,
+            "quantities": quantities,
+            "converged_level": _converged_level(quantities, len(levels)),
+            "converged_tolerance": CONVERGED_TOLERANCE,
+        }
+
+    def draw(self, figure: Any, record: Mapping[str, Any]) -> None:
+        """Relative difference to the finest level of the main terms against the skin element size."""
+        sizes = np.array([level["skin_element_size_m"] for level in record["levels"]]) * 1e3
+        left, right = figure.subplots(1, 2)
+        for name, (_, label) in MAIN_TERMS.items():
+            quantity = record["quantities"][name]
+            change = np.asarray(quantity["relative_change_to_finest"][:-1])
+            left.loglog(sizes[:-1], np.maximum(change, 1e-12), "o-", label=label)
+            values = np.asarray(quantity["values"])
+            right.semilogx(sizes, values / values[-1], "o-", label=label)
+        left.axhline(CONVERGED_TOLERANCE, color="k", linestyle="--", linewidth=0.8, label="0.2 %")
+        left.set_xlabel("skin element size (mm)")
+        left.set_ylabel("|f - f_finest| / |f_finest|")
+        left.set_title("difference to the finest level")
+        left.invert_xaxis()
+        left.legend(fontsize=7, loc="lower left")
+        right.set_xlabel("skin element size (mm)")
+        right.set_ylabel("f / f_finest")
+        right.set_title(f"{record['case']}: stiffness about the shear centre")
+        right.invert_xaxis()
+        for axes in (left, right):
+            axes.set_xticks(sizes, [f"{size:.3g}" for size in sizes])
+            axes.minorticks_off()
 
 
 def run_convergence(
     setup: CaseSetup, out_dir: str | Path, factors: tuple[float, ...] = DEFAULT_FACTORS
 ) -> dict[str, Any]:
-    """Run the study, write ``section-convergence.json`` and ``.png`` into ``out_dir``, return the record.
+    """Run the study, write ``section_convergence.json`` and ``.png`` into ``out_dir``, return the record.
 
     Parameters
     ----------
-    case
-        The case; its ``[mesh.section]`` settings are the level of factor 1.
+    setup
+        The case and its settings; its ``[mesh.section]`` settings are the level of factor 1.
     out_dir
         Existing, writable directory.
     factors
@@ -169,30 +191,7 @@ def run_convergence(
     """
     if len(factors) < 3 or any(b <= a for a, b in itertools.pairwise(factors)):
         raise ValueError("factors must increase and hold at least three levels")
-    start = time.perf_counter()
-    levels = analyze_levels(setup, tuple(factors))
-    quantities = _quantities(levels, setup.case.foil.chord)
-    converged = _converged_level(quantities, len(levels))
-    out = Path(out_dir)
-    record: dict[str, Any] = {
-        "study": "section",
-        "case": setup.name,
-        "representative_size": "skin_element_size_m",
-        "order": list(ORDER_NAMES),
-        "reference_point": "shear centre of each level",
-        "core_modulus_pa": setup.case.core.e1 if setup.case.core is not None else None,
-        "k45_scale": setup.beam.k45_scale,
-        "k45_scale_applied": False,  # a mesh study of the section itself; the beam applies the factor
-        "levels": levels,
-        "quantities": quantities,
-        "converged_level": converged,
-        "converged_tolerance": CONVERGED_TOLERANCE,
-        "files": {"json": str(out / "section-convergence.json"), "png": str(out / "section-convergence.png")},
-    }
-    record["time_s"] = time.perf_counter() - start
-    _plot(record, out / "section-convergence.png")
-    write_json_atomically(out / "section-convergence.json", record)
-    return record
+    return run_mesh_convergence(SectionConvergence(tuple(factors)), setup, out_dir)
 
 
 def format_convergence(record: dict[str, Any]) -> str:
