@@ -19,7 +19,8 @@ translations are the foam's interpolation there plus the rigid offset of the pro
 Both ties are eliminations u = T u_r with K_r = T^T K T, f_r = T^T f (symmetric positive definite; never
 scikit-fem's ``mpc``, which drops the slave equations). The root clamp fixes the foam's DOFs on the root
 face and the shell rotations there; a model whose clamp cannot remove the rigid-body motions raises
-InputError instead of returning a singular solve.
+InputError instead of returning a singular solve. `build_foil_model` composes these steps, each a
+function of `fem3d.assembly`.
 """
 
 from __future__ import annotations
@@ -31,7 +32,18 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
-from fem3d.foam import FoamSpace, core_stiffness, foam_body_force, foam_space, foam_stiffness
+from fem3d.assembly import (
+    DofLayout,
+    assembled_stiffness,
+    clamped_dofs,
+    dof_layout,
+    eliminated,
+    mean_plane_constraint,
+    root_clamp_nodes,
+    tie_constraints,
+    wetted_skin,
+)
+from fem3d.foam import FoamSpace, foam_body_force, foam_space
 from fem3d.loads import (
     gravity_in_foil_frame,
     hydrostatic_pressure,
@@ -41,9 +53,8 @@ from fem3d.loads import (
 )
 from fem3d.mesh import FoilMesh, estimate_foil_mesh, foil_mesh
 from fem3d.settings import Fem3dSettings, MeshLevel, RootClamp, SkinModel, SolidElement
-from fem3d.skin import SkinSurface, foam_density_correction, membrane_stiffness, skin_stiffness_matrices, skin_surface
-from fem3d.station import SectionMotion, contour_weights, fit_section_motion
-from fem3d.tie import SurfaceProjection, project_on_surface
+from fem3d.skin import SkinSurface, foam_density_correction
+from fem3d.station import SectionMotion, fit_section_motion
 from foiltools.errors import InputError
 from foiltools.machine import SizeEstimate, format_count
 from foiltools.sparse_solvers import Factorization, SparseSolver, factorize
@@ -67,28 +78,6 @@ _ASSEMBLY_BYTES_PER_ENTRY = 56.0
 _HELD_BYTES_PER_NONZERO = 105.0
 _FILL_BYTES = 110.0
 _NONZEROS_PER_ENTRY = 0.376
-
-
-@dataclass(frozen=True)
-class DofLayout:
-    """Where each kind of DOF sits in the full vector.
-
-    Attributes
-    ----------
-    n_foam
-        Foam translations, 3 per scalar DOF.
-    skin_translation : (n_skin, 3)
-        Full DOF of each skin point's translations.
-    skin_rotation : (n_skin, 3)
-        Full DOF of each skin point's rotations (-1 where the point carries none).
-    n_full
-        Length of the full vector.
-    """
-
-    n_foam: int
-    skin_translation: IntArray
-    skin_rotation: IntArray
-    n_full: int
 
 
 @dataclass(frozen=True)
@@ -309,149 +298,6 @@ def reference_condition(case: Case) -> FlowCondition:
     return FlowCondition(speed=0.0, alpha_deg=0.0, depth=depth)
 
 
-# --- assembly ------------------------------------------------------------------------------------
-
-
-def _skin_faces(mesh: FoilMesh) -> tuple[IntArray, NDArray[np.bool_]]:
-    """Wetted faces (lateral + tip) and the tip flag."""
-    faces = mesh.surface_faces(include_tip=True)
-    return faces, np.concatenate([np.zeros(len(mesh.skin_faces), bool), np.ones(len(mesh.tip_faces), bool)])
-
-
-def _shell_stiffness(skin: SkinSurface, laminated: NDArray[np.bool_]) -> tuple[sp.csr_matrix, IntArray]:
-    """Shell stiffness (6 n_shell, 6 n_shell) of the laminated faces and the skin point of each shell node."""
-    from fem3d import shells
-
-    shell_points, cells = np.unique(skin.faces[laminated], return_inverse=True)
-    cells = cells.reshape(-1, 3)
-    shell_mesh = shells.ShellMesh(skin.points[shell_points], cells)
-    stiffness = skin_stiffness_matrices(skin)
-    from hydrofoil import LaminateStiffness
-
-    subset = LaminateStiffness(
-        a=stiffness.a[laminated],
-        b=stiffness.b[laminated],
-        d=stiffness.d[laminated],
-        h=stiffness.h[laminated],
-        reference_offset=stiffness.reference_offset,
-    )
-    matrix = shells.assemble_shell_stiffness(shell_mesh, subset, skin.frames[laminated])
-    return sp.csr_matrix(matrix), shell_points
-
-
-def _scatter(matrix: sp.spmatrix, index: IntArray, n: int) -> sp.csr_matrix:
-    """P^T M P for a DOF map index (local -> full)."""
-    coo = sp.coo_matrix(matrix)
-    return sp.coo_matrix((coo.data, (index[coo.row], index[coo.col])), shape=(n, n)).tocsr()
-
-
-def _edge_ties(space: FoamSpace, faces: IntArray) -> tuple[IntArray, IntArray]:
-    """TET10 edge DOFs (scalar) on the given faces' edges and their two end nodes."""
-    n_nodes = space.mesh.n_nodes
-    edges = space.edges
-    face_edges = np.sort(faces[:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2), axis=1)
-    keys = face_edges[:, 0] * n_nodes + face_edges[:, 1]
-    sorted_edges = np.sort(edges, axis=1)
-    edge_keys = sorted_edges[:, 0] * n_nodes + sorted_edges[:, 1]
-    order = np.argsort(edge_keys)
-    position = order[np.searchsorted(edge_keys[order], np.unique(keys))]
-    return n_nodes + position, sorted_edges[position]
-
-
-def _append_cross(
-    rows: list[IntArray],
-    cols: list[IntArray],
-    values: list[FloatArray],
-    slave: IntArray,
-    rotation: IntArray,
-    vector: FloatArray,
-) -> None:
-    """Add the terms of u_slave += theta x vector: (theta x v)_c = sum_d eps_cde theta_d v_e."""
-    for c, d, e, sign in (
-        (0, 1, 2, 1.0),
-        (0, 2, 1, -1.0),
-        (1, 2, 0, 1.0),
-        (1, 0, 2, -1.0),
-        (2, 0, 1, 1.0),
-        (2, 1, 0, -1.0),
-    ):
-        rows.append(slave[:, c])
-        cols.append(rotation[:, d])
-        values.append(sign * vector[:, e])
-
-
-def _append_mean_plane_constraint(
-    model_parts: tuple[FoilMesh, SkinSurface, IntArray | None, float],
-    clamped: IntArray,
-    rows: list[IntArray],
-    cols: list[IntArray],
-    values: list[FloatArray],
-) -> None:
-    """Root u_y: three slaves from sum_i w_i [1, x_i, z_i] u_y,i = 0 (the axial-stiffness-weighted mean plane).
-
-    w_i is the axial stiffness the node represents: E_foam x its lumped root-face area, plus A11 of the
-    skin x its contour length for the skin nodes, so the constraint transmits the resultants as beam
-    theory's plane sections do, in the mean, and leaves the warping free. The slaves are the root
-    corner nodes at the leading-most, trailing-most and highest positions.
-    """
-    mesh, skin, skin_nodes, foam_modulus = model_parts
-    nodes = mesh.nodes
-    p = nodes[mesh.root_faces]
-    area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
-    weight = np.zeros(mesh.n_nodes)
-    np.add.at(weight, mesh.root_faces.ravel(), np.repeat(foam_modulus * area / 3.0, 3))
-    if skin_nodes is not None:
-        contour = skin_nodes[np.abs(skin.points[:, 1]) <= 1e-12]
-        a11 = float(np.mean([_axial_membrane_stiffness(lam) for lam in skin.laminates]))
-        weight[contour] += a11 * contour_weights(nodes[contour])
-    corners = clamped[weight[clamped] > 0]
-    x, z = nodes[corners, 0], nodes[corners, 2]
-    slaves = np.unique([corners[np.argmin(x)], corners[np.argmax(x)], corners[np.argmax(np.abs(z))]])
-    if len(slaves) < 3:
-        raise InputError("clamp", "could not pick three distinct root nodes for the free-warping clamp")
-    others = np.setdiff1d(corners, slaves)
-    shape = lambda index: weight[index] * np.stack([np.ones(len(index)), nodes[index, 0], nodes[index, 2]])  # noqa: E731
-    coefficients = -np.linalg.solve(shape(slaves), shape(others))  # (3 slaves, n_others)
-    for k, slave in enumerate(slaves):
-        rows.append(np.full(len(others), 3 * slave + 1))
-        cols.append(3 * others + 1)
-        values.append(coefficients[k])
-
-
-def _axial_membrane_stiffness(laminate) -> float:
-    """Axial membrane stiffness 1 / a11 of a laminate with its own angles (N/m)."""
-    from hydrofoil import laminate_stiffness
-
-    return float(1.0 / np.linalg.inv(laminate_stiffness(laminate).a)[0, 0])
-
-
-def _resolved(rows: IntArray, cols: IntArray, values: FloatArray, n: int) -> sp.csr_matrix:
-    """Dependency matrix D (slave rows) with the slaves removed from its columns by substitution."""
-    d = sp.coo_matrix((values, (rows, cols)), shape=(n, n)).tocsr()
-    is_slave = np.zeros(n, bool)
-    is_slave[np.unique(rows)] = True
-    for _ in range(10):
-        through = d[:, np.flatnonzero(is_slave)]
-        if through.nnz == 0:
-            return d
-        keep = sp.diags((~is_slave).astype(float))
-        d = d @ keep + through @ d[np.flatnonzero(is_slave), :]
-    raise InputError("tie", "the ties depend on each other in a cycle")
-
-
-def _check_clamp(points: FloatArray) -> None:
-    if len(points) < 3:
-        raise InputError(
-            "clamp",
-            f"the model has no root clamp ({len(points)} clamped nodes): a free foil has rigid-body motions and no "
-            "static solution; clamp the root face (y = 0)",
-        )
-    centered = points - points.mean(axis=0)
-    singular = np.linalg.svd(centered, compute_uv=False)
-    if singular[1] <= 1e-9 * max(singular[0], 1e-300):
-        raise InputError("clamp", "the clamped nodes are collinear: the foil could rotate about that line")
-
-
 def estimate_foil_model(
     case: Case,
     level: MeshLevel | None = None,
@@ -540,151 +386,25 @@ def build_foil_model(
     if mesh is None:
         mesh = foil_mesh(case, level, settings=settings)
     times["mesh"] = time.perf_counter() - start
-    clamped = mesh.root_nodes if clamped_nodes is None else np.unique(np.asarray(clamped_nodes, dtype=np.int64))
-    _check_clamp(mesh.nodes[clamped])
+    clamped = root_clamp_nodes(mesh, clamped_nodes)
     if case.core is None:
         raise InputError("core", "the 3D model needs a core material filling the skin")
 
     start = time.perf_counter()
     space = foam_space(mesh, element)
-    k_foam = foam_stiffness(space, core_stiffness(case.core))
-
-    # The skin points and wetted faces.
-    if skin_mesh is None:
-        wetted, on_tip = _skin_faces(mesh)
-        skin_nodes, local_faces = np.unique(wetted, return_inverse=True)
-        skin_points = mesh.nodes[skin_nodes]
-        local_faces = local_faces.reshape(-1, 3)
-    else:
-        wetted, on_tip = _skin_faces(skin_mesh)
-        skin_index, local_faces = np.unique(wetted, return_inverse=True)
-        skin_points = skin_mesh.nodes[skin_index]
-        local_faces = local_faces.reshape(-1, 3)
-        skin_nodes = None
-    skin = skin_surface(case, skin_points, local_faces)
-    if not settings.tip_skin:
-        skin = _without_tip_laminate(skin, on_tip)
-    laminated = skin.region >= 0
-    n_skin = len(skin_points)
-
-    # DOF layout.
-    n_foam = space.n_dofs
-    if skin_nodes is not None:
-        skin_translation = 3 * skin_nodes[:, None] + np.arange(3)
-        next_dof = n_foam
-    else:
-        skin_translation = n_foam + 3 * np.arange(n_skin)[:, None] + np.arange(3)
-        next_dof = n_foam + 3 * n_skin
-    skin_rotation = np.full((n_skin, 3), -1, dtype=np.int64)
-    if skin_model is SkinModel.SHELL:
-        k_shell, shell_points = _shell_stiffness(skin, laminated)
-        skin_rotation[shell_points] = next_dof + 3 * np.arange(len(shell_points))[:, None] + np.arange(3)
-        next_dof += 3 * len(shell_points)
-        shell_map = np.column_stack([skin_translation[shell_points], skin_rotation[shell_points]]).ravel()
-    n_full = next_dof
-    layout = DofLayout(n_foam, skin_translation, skin_rotation, n_full)
-
-    stiffness = sp.csr_matrix((n_full, n_full))
-    stiffness = stiffness + _scatter(k_foam, np.arange(n_foam), n_full)
-    if skin_model is SkinModel.SHELL:
-        stiffness = stiffness + _scatter(k_shell, shell_map, n_full)
-    else:
-        a = skin_stiffness_matrices(skin).a
-        sub = SkinSurface(
-            skin.points,
-            skin.faces[laminated],
-            skin.region[laminated],
-            skin.on_tip[laminated],
-            skin.frames[laminated],
-            skin.laminates,
-            skin.angle_reference,
-        )
-        stiffness = stiffness + _scatter(membrane_stiffness(sub, a[laminated]), skin_translation.ravel(), n_full)
-
-    # Ties: T (n_full, n_reduced).
-    slave_rows: list[IntArray] = []
-    master_cols: list[IntArray] = []
-    weights: list[FloatArray] = []
-    if skin_nodes is not None and element is SolidElement.TET10:
-        # Mid-edge foam DOFs follow the shell's edge field: the straight-edge average plus, for a shell,
-        # (theta_a - theta_b) x (x_b - x_a) / 8 (Allman's quadratic in-plane edge mode and the cubic
-        # Hermite edge deflection of DKT, both exact for rigid motions).
-        edge_dofs, ends = _edge_ties(space, skin_nodes[skin.faces[laminated]])
-        for c in range(3):
-            for end in range(2):
-                slave_rows.append(3 * edge_dofs + c)
-                master_cols.append(3 * ends[:, end] + c)
-                weights.append(np.full(len(edge_dofs), 0.5))
-        if skin_model is SkinModel.SHELL:
-            skin_of_node = np.full(mesh.n_nodes, -1, dtype=np.int64)
-            skin_of_node[skin_nodes] = np.arange(n_skin)
-            chord = mesh.nodes[ends[:, 1]] - mesh.nodes[ends[:, 0]]
-            slave = 3 * edge_dofs[:, None] + np.arange(3)
-            for end, scale in ((0, 0.125), (1, -0.125)):
-                rotation = skin_rotation[skin_of_node[ends[:, end]]]
-                _append_cross(slave_rows, master_cols, weights, slave, rotation, scale * chord)
-    projection: SurfaceProjection | None = None
-    if skin_nodes is None:
-        projection = project_on_surface(space, mesh.surface_faces(include_tip=True), skin_points)
-        for c in range(3):
-            slave_rows.append(np.repeat(skin_translation[:, c], projection.dofs.shape[1]))
-            master_cols.append((3 * projection.dofs + c).ravel())
-            weights.append(projection.weights.ravel())
-        if skin_model is SkinModel.SHELL:
-            # u_skin += theta x gap (rigid link across the projection gap)
-            has = skin_rotation[:, 0] >= 0
-            gap = skin_points - projection.points
-            _append_cross(slave_rows, master_cols, weights, skin_translation[has], skin_rotation[has], gap[has])
-    if clamp is RootClamp.FREE_WARPING:
-        _append_mean_plane_constraint((mesh, skin, skin_nodes, case.core.e1), clamped, slave_rows, master_cols, weights)
-    transformation = None
-    if slave_rows:
-        rows = np.concatenate(slave_rows)
-        cols = np.concatenate(master_cols)
-        vals = np.concatenate(weights)
-        slaves = np.unique(rows)
-        masters = np.setdiff1d(np.arange(n_full), slaves)
-        reduced_index = np.full(n_full, -1, dtype=np.int64)
-        reduced_index[masters] = np.arange(len(masters))
-        dependency = _resolved(rows, cols, vals, n_full)[:, masters]
-        identity = sp.coo_matrix(
-            (np.ones(len(masters)), (masters, np.arange(len(masters)))), shape=(n_full, len(masters))
-        )
-        transformation = (identity + dependency).tocsr()
-        reduced_matrix = (transformation.T @ stiffness @ transformation).tocsr()
-    else:
-        masters = np.arange(n_full)
-        reduced_index = np.arange(n_full)
-        reduced_matrix = stiffness
-
-    # Clamp: foam DOFs on the root (nodes and, for TET10, the edges between root nodes) and the shell
-    # rotations there.
-    clamped_scalar = [clamped]
-    if element is SolidElement.TET10:
-        is_clamped = np.zeros(mesh.n_nodes, bool)
-        is_clamped[clamped] = True
-        on_root = is_clamped[space.edges].all(axis=1)
-        clamped_scalar.append(mesh.n_nodes + np.flatnonzero(on_root))
-    scalar = np.concatenate(clamped_scalar)
-    components = np.array([0, 2]) if clamp is RootClamp.FREE_WARPING else np.arange(3)
-    fixed_full = [(3 * scalar[:, None] + components).ravel()]
-    root_skin = np.abs(skin_points[:, 1] - mesh.nodes[clamped, 1].max()) <= 1e-9 * mesh.span
-    if skin_nodes is not None:
-        is_clamped = np.zeros(mesh.n_nodes, bool)
-        is_clamped[clamped] = True
-        root_skin = is_clamped[skin_nodes]
-    rotation_fixed = skin_rotation[root_skin & (skin_rotation[:, 0] >= 0)].ravel()
-    if clamp is not RootClamp.FULL:
-        rotation_fixed = rotation_fixed[:0]
-    fixed_full.append(rotation_fixed)
-    fixed = reduced_index[np.concatenate(fixed_full)]
-    fixed = np.unique(fixed[fixed >= 0])
-    free = np.setdiff1d(np.arange(reduced_matrix.shape[0]), fixed)
-    free_matrix = reduced_matrix[free][:, free].tocsr()
+    skin, skin_nodes = wetted_skin(case, mesh, skin_mesh, tip_skin=settings.tip_skin)
+    layout = dof_layout(space.n_dofs, skin, skin_nodes, skin_model)
+    stiffness = assembled_stiffness(space, case.core, skin, skin_model, layout)  # foam + skin
+    constraints = tie_constraints(space, skin, skin_nodes, layout, skin_model)  # tie
+    if clamp is RootClamp.FREE_WARPING:  # the root section's u_y held in the mean, free to warp
+        constraints += mean_plane_constraint(mesh, skin, skin_nodes, clamped, foam_modulus=case.core.e1)
+    tied = eliminated(stiffness, constraints)
+    free = tied.free_dofs(clamped_dofs(space, clamped, skin, skin_nodes, layout, clamp))  # clamp
+    free_stiffness = tied.stiffness[free][:, free].tocsr()
     times["assemble"] = time.perf_counter() - start
 
     start = time.perf_counter()
-    factorization = factorize(free_matrix, solver)
+    factorization = factorize(free_stiffness, solver)
     times["factorize"] = time.perf_counter() - start
     return FoilModel(
         case=case,
@@ -695,17 +415,11 @@ def build_foil_model(
         skin_model=skin_model,
         layout=layout,
         stiffness=stiffness,
-        transformation=transformation,
-        reduced_dofs=masters,
+        transformation=tied.transformation,
+        reduced_dofs=tied.masters,
         free=free,
-        reduced_stiffness=free_matrix,
+        reduced_stiffness=free_stiffness,
         factorization=factorization,
         foam_density_factor=foam_density_correction(case, mesh, skin),
         times=times,
     )
-
-
-def _without_tip_laminate(skin: SkinSurface, on_tip: NDArray[np.bool_]) -> SkinSurface:
-    region = skin.region.copy()
-    region[on_tip] = -1
-    return SkinSurface(skin.points, skin.faces, region, skin.on_tip, skin.frames, skin.laminates, skin.angle_reference)
