@@ -17,7 +17,7 @@ Foil frame (docs/conventions.md): leading edge at x = 0, chord line on z = 0, sp
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -251,20 +251,144 @@ def estimate_foil_mesh(case: Case, sizes: Fem3dMeshSizes) -> FoilMeshEstimate:
     )
 
 
-def _section_curves(case: Case, gmsh_geo, n_points: int) -> tuple[list[int], int]:
-    """gmsh points and curves of the root section; returns (curves, leading-edge point)."""
+@dataclass(frozen=True)
+class _FoamEntities:
+    """gmsh tags of the swept foam: the two extruded volumes and their bounding surfaces."""
+
+    root: int
+    station: int
+    tip: int
+    volumes: list[int]
+    lateral: list[int]
+
+
+@dataclass(frozen=True)
+class _MeshArrays:
+    """Node coordinates (n, 3) and the elements as node indices: tetrahedra (m, 4), triangles (k, 3)."""
+
+    nodes: FloatArray
+    tetrahedra: IntArray
+    skin: IntArray
+    root: IntArray
+    tip: IntArray
+    station: IntArray
+
+    def renumbered(self, renumber: IntArray, nodes: FloatArray) -> _MeshArrays:
+        """The same elements on new nodes, ``renumber`` mapping old node indices to new ones."""
+        skin, root, tip, station = (renumber[a] for a in (self.skin, self.root, self.tip, self.station))
+        return _MeshArrays(nodes, renumber[self.tetrahedra], skin, root, tip, station)
+
+
+def _section_curves(case: Case, gmsh_geo, n_points: int) -> list[int]:
+    """gmsh curves of the root section: upper and lower splines, and the base of a blunt trailing edge."""
     profile = case.profile(0.0, n_points)
     points = profile.points
     le = profile.leading_edge_index
     tags = [gmsh_geo.addPoint(float(x), 0.0, float(z)) for x, z in points]
     upper = gmsh_geo.addSpline(tags[: le + 1])
-    closed = case.foil.section.closed_trailing_edge
-    if closed:
-        lower = gmsh_geo.addSpline([*tags[le:], tags[0]])
-        return [upper, lower], tags[le]
+    if case.foil.section.closed_trailing_edge:
+        return [upper, gmsh_geo.addSpline([*tags[le:], tags[0]])]
     lower = gmsh_geo.addSpline(tags[le:])
-    base = gmsh_geo.addLine(tags[-1], tags[0])
-    return [upper, lower, base], tags[le]
+    return [upper, lower, gmsh_geo.addLine(tags[-1], tags[0])]
+
+
+def _section_surface(case: Case, gmsh_geo, sizes: Fem3dMeshSizes, chord_bump: float) -> int:
+    """The root section as a plane surface whose upper and lower curves carry ``chordwise_nodes`` each,
+    clustered toward the leading and trailing edges (gmsh's "Bump" of coefficient ``chord_bump``); a
+    blunt trailing edge's base is one element."""
+    curves = _section_curves(case, gmsh_geo, 200)
+    section = gmsh_geo.addPlaneSurface([gmsh_geo.addCurveLoop(curves)])
+    for curve in curves[:2]:
+        gmsh_geo.mesh.setTransfiniteCurve(curve, sizes.chordwise_nodes, "Bump", chord_bump)
+    if len(curves) == 3:
+        gmsh_geo.mesh.setTransfiniteCurve(curves[2], 2)
+    return section
+
+
+def _extruded_foam(gmsh_geo, section: int, y_layers: FloatArray, k_station: int, span: float) -> _FoamEntities:
+    """Sweep the section along +y in one element layer per interval of ``y_layers``: to the station
+    (layer ``k_station``), then on to the tip, so the station is a surface of the geometry."""
+    y_station = y_layers[k_station]
+    first = y_layers[1 : k_station + 1] / y_station
+    second = (y_layers[k_station + 1 :] - y_station) / (span - y_station)
+    inner = gmsh_geo.extrude([(2, section)], 0.0, y_station, 0.0, [1] * len(first), list(first), False)
+    station = inner[0][1]
+    outer = gmsh_geo.extrude([(2, station)], 0.0, span - y_station, 0.0, [1] * len(second), list(second), False)
+    return _FoamEntities(
+        root=section,
+        station=station,
+        tip=outer[0][1],
+        volumes=[inner[1][1], outer[1][1]],
+        lateral=[e[1] for e in inner[2:]] + [e[1] for e in outer[2:]],
+    )
+
+
+def _tag_physical_groups(gmsh, foam: _FoamEntities) -> None:
+    gmsh.model.addPhysicalGroup(3, foam.volumes, name="foam")
+    gmsh.model.addPhysicalGroup(2, foam.lateral, name="skin")
+    gmsh.model.addPhysicalGroup(2, [foam.root], name="root")
+    gmsh.model.addPhysicalGroup(2, [foam.tip], name="tip")
+    gmsh.model.addPhysicalGroup(2, [foam.station], name="station")
+
+
+def _mesh_arrays(gmsh, foam: _FoamEntities) -> _MeshArrays:
+    """gmsh's nodes and the elements of the tagged entities, in gmsh's node order (0-based)."""
+    tags, coordinates, _ = gmsh.model.mesh.getNodes()
+    index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
+    index[tags.astype(np.int64)] = np.arange(len(tags))
+
+    def elements(entities: list[int], element_type: int, n_per: int) -> IntArray:
+        blocks = []
+        for entity in entities:
+            _, node_tags = gmsh.model.mesh.getElementsByType(element_type, entity)
+            blocks.append(index[node_tags.astype(np.int64)].reshape(-1, n_per))
+        return np.vstack(blocks) if blocks else np.zeros((0, n_per), dtype=np.int64)
+
+    triangle, tetrahedron = 2, 4  # gmsh element types
+    return _MeshArrays(
+        nodes=coordinates.reshape(-1, 3).copy(),
+        tetrahedra=elements(foam.volumes, tetrahedron, 4),
+        skin=elements(foam.lateral, triangle, 3),
+        root=elements([foam.root], triangle, 3),
+        tip=elements([foam.tip], triangle, 3),
+        station=elements([foam.station], triangle, 3),
+    )
+
+
+def _without_unused_nodes(mesh: _MeshArrays) -> _MeshArrays:
+    """Drop the nodes no tetrahedron uses (gmsh keeps one on every geometry point, the splines'
+    control points), numbering the others in their order."""
+    used = np.unique(mesh.tetrahedra)
+    renumber = np.full(len(mesh.nodes), -1, dtype=np.int64)
+    renumber[used] = np.arange(len(used))
+    return mesh.renumbered(renumber, mesh.nodes[used])
+
+
+def _oriented(mesh: _MeshArrays) -> _MeshArrays:
+    """Positive tetrahedra, outward skin, root and tip triangles, station triangles with normal +y.
+
+    Raises
+    ------
+    InputError
+        When a tetrahedron is degenerate (volume below 1e-14 of the largest).
+    """
+    nodes, tetrahedra, station = mesh.nodes, mesh.tetrahedra.copy(), mesh.station.copy()
+    volumes = tetrahedron_volumes(nodes, tetrahedra)
+    negative = volumes < 0
+    tetrahedra[negative, 2], tetrahedra[negative, 3] = tetrahedra[negative, 3].copy(), tetrahedra[negative, 2].copy()
+    if np.any(np.abs(volumes) <= 1e-14 * np.abs(volumes).max()):
+        raise InputError("mesh.fem3d", "the mesh has degenerate tetrahedra; change the size controls")
+    station_normal = np.cross(nodes[station[:, 1]] - nodes[station[:, 0]], nodes[station[:, 2]] - nodes[station[:, 0]])
+    flip = station_normal[:, 1] < 0
+    station[flip, 1], station[flip, 2] = station[flip, 2].copy(), station[flip, 1].copy()
+    return _MeshArrays(
+        nodes=nodes,
+        tetrahedra=tetrahedra,
+        skin=oriented_faces(nodes, tetrahedra, mesh.skin),
+        root=oriented_faces(nodes, tetrahedra, mesh.root),
+        tip=oriented_faces(nodes, tetrahedra, mesh.tip),
+        station=station,
+    )
 
 
 def foil_mesh(
@@ -300,9 +424,7 @@ def foil_mesh(
     foil = case.foil
     y_layers = span_layer_positions(foil.span, case.station_y, sizes.span_layers, settings.span_grading)
     k_station = int(np.argmin(np.abs(y_layers - case.station_y)))
-    thickness = foil.section.thickness * foil.chord
-    max_size = thickness / sizes.thickness_elements
-
+    max_size = foil.section.thickness * foil.chord / sizes.thickness_elements
     options = {
         "General.NumThreads": 1,
         "Mesh.MeshSizeMax": max_size,
@@ -310,76 +432,22 @@ def foil_mesh(
         "Mesh.Algorithm": 6,  # Frontal-Delaunay: regular triangles in the section
     }
     with gmsh_session("fem3d-foil", options) as gmsh:
-        geo = gmsh.model.geo
-        curves, _ = _section_curves(case, geo, 200)
-        loop = geo.addCurveLoop(curves)
-        section = geo.addPlaneSurface([loop])
-        for curve in curves[:2]:
-            geo.mesh.setTransfiniteCurve(curve, sizes.chordwise_nodes, "Bump", settings.chord_bump)
-        if len(curves) == 3:
-            geo.mesh.setTransfiniteCurve(curves[2], 2)
-
-        y_station = y_layers[k_station]
-        first = y_layers[1 : k_station + 1] / y_station
-        second = (y_layers[k_station + 1 :] - y_station) / (foil.span - y_station)
-        inner = geo.extrude([(2, section)], 0.0, y_station, 0.0, [1] * len(first), list(first), False)
-        station_surface, volume_inner, lateral_inner = inner[0][1], inner[1][1], [e[1] for e in inner[2:]]
-        outer = geo.extrude(
-            [(2, station_surface)], 0.0, foil.span - y_station, 0.0, [1] * len(second), list(second), False
-        )
-        tip_surface, volume_outer, lateral_outer = outer[0][1], outer[1][1], [e[1] for e in outer[2:]]
-        geo.synchronize()
-        gmsh.model.addPhysicalGroup(3, [volume_inner, volume_outer], name="foam")
-        gmsh.model.addPhysicalGroup(2, lateral_inner + lateral_outer, name="skin")
-        gmsh.model.addPhysicalGroup(2, [section], name="root")
-        gmsh.model.addPhysicalGroup(2, [tip_surface], name="tip")
-        gmsh.model.addPhysicalGroup(2, [station_surface], name="station")
+        section = _section_surface(case, gmsh.model.geo, sizes, settings.chord_bump)
+        foam = _extruded_foam(gmsh.model.geo, section, y_layers, k_station, foil.span)
+        gmsh.model.geo.synchronize()
+        _tag_physical_groups(gmsh, foam)
         gmsh.model.mesh.generate(3)
-
-        tags, coordinates, _ = gmsh.model.mesh.getNodes()
-        index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
-        index[tags.astype(np.int64)] = np.arange(len(tags))
-        nodes = coordinates.reshape(-1, 3).copy()
-
-        def elements(dim: int, entities: list[int], element_type: int, n_per: int) -> IntArray:
-            blocks = []
-            for entity in entities:
-                _, node_tags = gmsh.model.mesh.getElementsByType(element_type, entity)
-                blocks.append(index[node_tags.astype(np.int64)].reshape(-1, n_per))
-            return np.vstack(blocks) if blocks else np.zeros((0, n_per), dtype=np.int64)
-
-        tetrahedra = elements(3, [volume_inner, volume_outer], 4, 4)
-        skin = elements(2, lateral_inner + lateral_outer, 2, 3)
-        root = elements(2, [section], 2, 3)
-        tip = elements(2, [tip_surface], 2, 3)
-        station = elements(2, [station_surface], 2, 3)
-
-    # gmsh keeps a node on every geometry point (the spline's control points): drop the unused ones.
-    used = np.unique(tetrahedra)
-    renumber = np.full(len(nodes), -1, dtype=np.int64)
-    renumber[used] = np.arange(len(used))
-    nodes = nodes[used]
-    tetrahedra, skin, root, tip, station = (renumber[a] for a in (tetrahedra, skin, root, tip, station))
+        arrays = _without_unused_nodes(_mesh_arrays(gmsh, foam))
     if not foil.is_prismatic:
-        nodes = _tapered_and_twisted(case, nodes)
-    volumes = tetrahedron_volumes(nodes, tetrahedra)
-    negative = volumes < 0
-    tetrahedra[negative, 2], tetrahedra[negative, 3] = tetrahedra[negative, 3].copy(), tetrahedra[negative, 2].copy()
-    if np.any(np.abs(volumes) <= 1e-14 * np.abs(volumes).max()):
-        raise InputError("mesh.fem3d", "the mesh has degenerate tetrahedra; change the size controls")
-    skin = oriented_faces(nodes, tetrahedra, skin)
-    tip = oriented_faces(nodes, tetrahedra, tip)
-    root = oriented_faces(nodes, tetrahedra, root)
-    station_normal = np.cross(nodes[station[:, 1]] - nodes[station[:, 0]], nodes[station[:, 2]] - nodes[station[:, 0]])
-    flip = station_normal[:, 1] < 0
-    station[flip, 1], station[flip, 2] = station[flip, 2].copy(), station[flip, 1].copy()
+        arrays = replace(arrays, nodes=_tapered_and_twisted(case, arrays.nodes))
+    arrays = _oriented(arrays)
     return FoilMesh(
-        nodes=nodes,
-        tetrahedra=tetrahedra,
-        skin_faces=skin,
-        tip_faces=tip,
-        root_faces=root,
-        station_faces=station,
+        nodes=arrays.nodes,
+        tetrahedra=arrays.tetrahedra,
+        skin_faces=arrays.skin,
+        tip_faces=arrays.tip,
+        root_faces=arrays.root,
+        station_faces=arrays.station,
         station_y=float(y_layers[k_station]),
         span=float(foil.span),
         sizes=sizes,
