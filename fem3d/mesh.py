@@ -107,10 +107,6 @@ class FoilMesh:
         """The skin triangles (lateral surface, and the tip face when ``include_tip``), outward (k, 3)."""
         return np.vstack([self.skin_faces, self.tip_faces]) if include_tip else self.skin_faces
 
-    def nodes_of(self, faces: IntArray) -> IntArray:
-        """Sorted unique node indices of a set of faces."""
-        return np.unique(faces)
-
     @property
     def root_nodes(self) -> IntArray:
         """Nodes on the clamped root face."""

@@ -52,7 +52,6 @@ __all__ = [
     "DEFAULT_DRILLING",
     "DrillingStiffness",
     "assemble_shell_stiffness",
-    "element_stiffness_matrices",
     "local_coordinates",
     "shell_edge_load",
     "shell_gravity_load",
@@ -203,14 +202,18 @@ def _cell_blocks(
     return blocks
 
 
-def element_stiffness_matrices(
+def assemble_shell_stiffness(
     mesh: ShellMesh,
     stiffness: LaminateStiffness,
     frames: ArrayLike,
     *,
     drilling: DrillingStiffness | float = DEFAULT_DRILLING,
-) -> FloatArray:
-    """Stiffness matrices of all cells (m, 6 k, 6 k) in global axes.
+) -> sp.csr_matrix:
+    """Global stiffness (6 n, 6 n) of the shell, scipy CSR, DOF ``6 * node + [ux, uy, uz, rx, ry, rz]``.
+
+    The element matrices of all cells are computed at once (in chunks) as 6 x 6 node blocks; blocks
+    sharing a node pair are summed by one sparse product (a COO-style scatter at block level) into a
+    block-sparse matrix, which is then converted to CSR.
 
     Parameters
     ----------
@@ -226,26 +229,8 @@ def element_stiffness_matrices(
 
     Returns
     -------
-    (m, 6 k, 6 k)
-        Node by node, global DOFs [ux, uy, uz, rx, ry, rz] (N/m, N, N m per unit DOF).
-    """
-    blocks = _cell_blocks(mesh, stiffness, frames, drilling)
-    m, k = blocks.shape[:2]
-    return blocks.transpose(0, 1, 3, 2, 4).reshape(m, 6 * k, 6 * k)
-
-
-def assemble_shell_stiffness(
-    mesh: ShellMesh,
-    stiffness: LaminateStiffness,
-    frames: ArrayLike,
-    *,
-    drilling: DrillingStiffness | float = DEFAULT_DRILLING,
-) -> sp.csr_matrix:
-    """Global stiffness (6 n, 6 n) of the shell, scipy CSR, DOF ``6 * node + [ux, uy, uz, rx, ry, rz]``.
-
-    Parameters are those of `element_stiffness_matrices`. The element matrices of all cells are computed
-    at once (in chunks) as 6 x 6 node blocks; blocks sharing a node pair are summed by one sparse product
-    (a COO-style scatter at block level) into a block-sparse matrix, which is then converted to CSR.
+    (6 n, 6 n)
+        N/m, N and N m per unit DOF.
     """
     blocks = _cell_blocks(mesh, stiffness, frames, drilling)
     n = mesh.n_nodes

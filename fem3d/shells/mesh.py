@@ -144,10 +144,6 @@ class ShellMesh:
         """Area of each cell (m,), m^2 (a warped quadrilateral: its projection on the mean plane)."""
         return cell_areas_of(self.nodes[self.cells])
 
-    def cell_centers(self) -> FloatArray:
-        """Mean of each cell's nodes (m, 3), m."""
-        return self.nodes[self.cells].mean(axis=1)
-
     def boundary_edges(self) -> IntArray:
         """Edges used by exactly one cell (k, 2), node indices in the cell's order."""
         edges = np.stack([self.cells, np.roll(self.cells, -1, axis=1)], axis=2).reshape(-1, 2)
