@@ -41,7 +41,7 @@ IGNORED = re.compile(
     r"(^|\.)(time_s|wall_time_s|compute_wall_time_s|times?|durations?|speedup\w*|\w*_speedup\w*|speed_up\w*|ratios|"
     r"peak_memory_mb|memory\w*|versions|git_commit|foilfsi_version|out|files|figures_files|summary_csv|"
     r"figures|path|paths|vtu|recording|source|started_at|finished_at|worker|attempts|pid|host|engine|"
-    r"local_directory|execution|budget|timings?|time_breakdown\w*|\w*_time\w*|\w*_s_per_\w*|\w*per_minute\w*|key)(\.|\[|$)"
+    r"local_directory|execution|budget|timings?|time_breakdown\w*|\w*peak_memory\w*|\w*(?<!_m)_s|\w*_time\w*|\w*_s_per_\w*|\w*per_minute\w*|key)(\.|\[|$)"
 )
 
 
