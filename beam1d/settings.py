@@ -156,5 +156,3 @@ def read_beam_settings(table: TableReader) -> BeamSettings:
     )
     table.finish()
     return settings
-
-

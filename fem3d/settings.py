@@ -169,5 +169,3 @@ def read_fem3d_settings(table: TableReader) -> Fem3dSettings:
     )
     table.finish()
     return settings
-
-

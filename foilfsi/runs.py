@@ -170,9 +170,7 @@ def run_fsi(
         times.update({f"prepare_{key}": value for key, value in structure.time_s.items()})
     elif structure.kind is not kind:
         raise InputError("structure", f"prepared for the {structure.kind.value} model, not {kind.value}")
-    result = fsi.run_fsi(
-        setup.case, structure, fluid, setup.coupling, archimede=archimede, on_iteration=on_iteration
-    )
+    result = fsi.run_fsi(setup.case, structure, fluid, setup.coupling, archimede=archimede, on_iteration=on_iteration)
     total = result.time_s["total"] + sum(times.values())
     return dataclasses.replace(result, time_s={**times, **result.time_s, "total": total})
 

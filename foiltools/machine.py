@@ -163,7 +163,9 @@ def check_fits(
     others = [estimate for estimate in ranked[1:] if estimate.memory_bytes > 0.01 * total]
     fields = [largest.field] + [estimate.field for estimate in others if estimate.memory_bytes > 0.25 * total]
     together = (
-        " (with " + ", ".join(f"{e.model}: {format_bytes(e.memory_bytes)}" for e in others) + f"; {format_bytes(total)} in all)"
+        " (with "
+        + ", ".join(f"{e.model}: {format_bytes(e.memory_bytes)}" for e in others)
+        + f"; {format_bytes(total)} in all)"
         if others
         else ""
     )

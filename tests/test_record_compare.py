@@ -70,7 +70,9 @@ def test_spanwise_charts_equal_the_spanwise_records(compare_file) -> None:
         slug = load.replace(":", "-").replace("@", "-at-")
         for model in ("1d", "3d"):
             spanwise = entry["spanwise"][model]
-            (values,) = recording.read_component(path, f"/structure/{slug}/spanwise/twist_deg/{model}", "BarChart:values")
+            (values,) = recording.read_component(
+                path, f"/structure/{slug}/spanwise/twist_deg/{model}", "BarChart:values"
+            )
             (abscissa,) = recording.read_component(
                 path, f"/structure/{slug}/spanwise/twist_deg/{model}", "BarChart:abscissa"
             )

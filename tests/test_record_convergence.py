@@ -130,7 +130,9 @@ def test_symmetry_zeros_are_not_plotted_and_each_plot_has_the_h0_marker(converge
         for group, names in (("stiffness", ["K11"]), ("coupling_terms", ["K45", "K16"]))
         for name in [*names, recording.LIMIT_ENTITY]
     }
-    sizes_um, logged = recording.read_series(path, f"/convergence/difference/stiffness/{recording.LIMIT_ENTITY}", TIMELINE)
+    sizes_um, logged = recording.read_series(
+        path, f"/convergence/difference/stiffness/{recording.LIMIT_ENTITY}", TIMELINE
+    )
     np.testing.assert_array_equal(sizes_um, [0])
     np.testing.assert_array_equal(logged, [0.0])
 

@@ -83,7 +83,9 @@ def test_changed_case_is_not_skipped(tmp_path: Path) -> None:
     assert set(outcome.states_before) == {CaseState.CHANGED}
     assert outcome.n_run == 8 and outcome.n_done == 8
     # Another lay-up gives other names (new cases), and another function other keys.
-    other = run_sweep(_sweep(tmp_path, setup=changed), failing_above_three_degrees, engine=SerialEngine(), figures=False)
+    other = run_sweep(
+        _sweep(tmp_path, setup=changed), failing_above_three_degrees, engine=SerialEngine(), figures=False
+    )
     assert set(other.states_before) == {CaseState.CHANGED}
 
 
@@ -134,7 +136,9 @@ def _synthetic_records(sweep: Sweep) -> list[dict]:
 
 def test_figures_plot_the_papers_series(tmp_path: Path) -> None:
     """Fig. 12 at the deepest h/c, Figs. 13-14 at alpha = 4 deg, the lay-up figure; failed cases leave gaps."""
-    sweep = Sweep(SETUP, (-4.0, 0.0, 4.0), (0.8, 1.2), (0.5, 1.0, 2.76), layup_angles_deg=(-30.0, 0.0), out_dir=tmp_path)
+    sweep = Sweep(
+        SETUP, (-4.0, 0.0, 4.0), (0.8, 1.2), (0.5, 1.0, 2.76), layup_angles_deg=(-30.0, 0.0), out_dir=tmp_path
+    )
     cases, records = sweep_cases(sweep), _synthetic_records(sweep)
     figures = {f.file_name: f for f in figure_data(sweep, cases, records)}
     assert set(figures) == {"cl_alpha.png", "cl_depth.png", "deformation_depth.png", "layup.png"}

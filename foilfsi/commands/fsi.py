@@ -182,7 +182,11 @@ def _solve_and_report(
             out / f"fsi-{kind.value}.rrd",
             times=record["time_s"],
             recording_id=f"fsi-{kind.value}-{setup.name}",
-            properties={"case": case_record(setup.case), "condition": record["condition"], "versions": software_versions()},
+            properties={
+                "case": case_record(setup.case),
+                "condition": record["condition"],
+                "versions": software_versions(),
+            },
             fields=fields,
         )
     if args.json:
