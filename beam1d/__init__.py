@@ -8,7 +8,7 @@ Beam workflow (seed paper §3.3, §3.4.2)::
     loads = named_loads(model, case, parse_load("reference"))
     loads = loads + projected_point_forces(model, points, forces)   # Eq. 7-11
     solution = solve(model, loads, BeamSettings())     # or solve_linear / solve_nonlinear
-    station = station_response(solution, case.station_y, point)
+    station = station_motion(solution, case.station_y, point)
     moved = displaced_points(solution, surface_points)
 """
 
@@ -26,7 +26,7 @@ from beam1d.loads import (
 )
 from beam1d.model import DOFS_PER_NODE, BeamModel, beam_model, section_frames, straight_beam
 from beam1d.output import foil_surface_grid, write_vtu
-from beam1d.reconstruction import StationResponse, displaced_points, station_response, tip_response
+from beam1d.reconstruction import BeamStationMotion, displaced_points, station_motion, tip_motion
 from beam1d.settings import BeamClamp, BeamSettings, SectionMeshSettings, read_beam_settings, read_section_mesh_settings
 from beam1d.solvers import BeamSolution, Kinematics, Predictor, solve, solve_linear, solve_nonlinear
 
@@ -37,11 +37,11 @@ __all__ = [
     "BeamModel",
     "BeamSettings",
     "BeamSolution",
+    "BeamStationMotion",
     "BendTwistRatio",
     "Kinematics",
     "Predictor",
     "SectionMeshSettings",
-    "StationResponse",
     "beam_from_case",
     "beam_model",
     "bend_twist_ratio",
@@ -61,9 +61,9 @@ __all__ = [
     "solve",
     "solve_linear",
     "solve_nonlinear",
-    "station_response",
+    "station_motion",
     "straight_beam",
-    "tip_response",
+    "tip_motion",
     "weight_and_buoyancy",
     "write_vtu",
 ]

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from beam1d.from_case import mid_chord_point
 from beam1d.loads import named_loads
 from beam1d.model import BeamModel
-from beam1d.reconstruction import station_response
+from beam1d.reconstruction import station_motion
 from beam1d.settings import BeamSettings
 from beam1d.solvers import solve
 from foiltools.errors import InputError
@@ -97,7 +97,7 @@ def bend_twist_ratio(
     for force in values:
         load = LoadCase(LoadKind.TIP_FORCE, force, chord_fraction)
         solution = solve(model, named_loads(model, case, load), settings)
-        station = station_response(solution, y, point)
+        station = station_motion(solution, y, point)
         displacements.append(station.vertical_displacement)
         twists.append(station.twist_deg)
     slope = fit_bend_twist(displacements, twists).ratio_deg_per_m

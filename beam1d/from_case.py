@@ -28,8 +28,7 @@ FloatArray = NDArray[np.float64]
 
 def mid_chord_point(case: Case, y: float) -> FloatArray:
     """The mid-chord point on the chord line of the section at span station y, foil frame (3,), m."""
-    chord = float(case.foil.chord_at(y))
-    return case.foil.section_to_global(y, np.array([[0.5 * chord, 0.0]]))[0]
+    return case.foil.chord_midpoint(y)
 
 
 def scaled_bend_twist(model: BeamModel, factor: float) -> BeamModel:

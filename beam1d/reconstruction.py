@@ -22,8 +22,9 @@ from beam1d.loads import project_onto_reference_line
 from beam1d.rotations import exp_map, hat, log_map
 from beam1d.solvers import BeamSolution, Kinematics
 from foiltools.errors import InputError
+from hydrofoil.motion import StationMotion
 
-__all__ = ["StationResponse", "displaced_points", "station_response", "tip_response"]
+__all__ = ["BeamStationMotion", "displaced_points", "station_motion", "tip_motion"]
 
 FloatArray = NDArray[np.float64]
 
@@ -61,39 +62,20 @@ def displaced_points(solution: BeamSolution, points: ArrayLike) -> FloatArray:
 
 
 @dataclass(frozen=True)
-class StationResponse:
-    """Motion of one span station.
+class BeamStationMotion(StationMotion):
+    """The motion of one span station of the beam (a `hydrofoil.StationMotion`: y, tracked point, its
+    displacement, twist) with the beam's own.
 
     Attributes
     ----------
-    y
-        Span coordinate of the station, m.
-    point : (3,)
-        The tracked point of the section in the reference configuration, m.
-    displacement : (3,)
-        Its displacement, m.
-    vertical_displacement
-        Its z displacement, m (positive up).
-    twist
-        Rotation of the section's chord line in the vertical (x, z) plane, rad, nose-up positive.
     reference_displacement : (3,)
         Displacement of the reference line (shear centre) at the station, m.
     rotation : (3, 3)
         Rotation of the section (I + hat(theta) for a linear solution).
     """
 
-    y: float
-    point: FloatArray
-    displacement: FloatArray
-    vertical_displacement: float
-    twist: float
     reference_displacement: FloatArray
     rotation: FloatArray
-
-    @property
-    def twist_deg(self) -> float:
-        """Twist, deg, nose-up positive."""
-        return float(np.degrees(self.twist))
 
 
 def _twist(solution: BeamSolution, element: int, rotation: FloatArray) -> float:
@@ -107,7 +89,7 @@ def _twist(solution: BeamSolution, element: int, rotation: FloatArray) -> float:
     return float(np.angle(np.exp(1j * (np.arctan2(-current[2], current[0]) - reference))))
 
 
-def station_response(solution: BeamSolution, y: float, point: ArrayLike | None = None) -> StationResponse:
+def station_motion(solution: BeamSolution, y: float, point: ArrayLike | None = None) -> BeamStationMotion:
     """Displacement and twist of the section at span coordinate ``y``.
 
     Parameters
@@ -129,17 +111,16 @@ def station_response(solution: BeamSolution, y: float, point: ArrayLike | None =
     tracked = foot if point is None else np.asarray(point, dtype=float).reshape(3)
     moved = foot + displacement[0] + rotation[0] @ (tracked - foot)
     motion = moved - tracked
-    return StationResponse(
+    return BeamStationMotion(
         y=float(y),
         point=tracked,
         displacement=motion,
-        vertical_displacement=float(motion[2]),
         twist=_twist(solution, element, rotation[0]),
         reference_displacement=displacement[0],
         rotation=rotation[0],
     )
 
 
-def tip_response(solution: BeamSolution, point: ArrayLike | None = None) -> StationResponse:
-    """`station_response` at the last node (the tip)."""
-    return station_response(solution, float(solution.model.nodes[-1, 1]), point)
+def tip_motion(solution: BeamSolution, point: ArrayLike | None = None) -> BeamStationMotion:
+    """`station_motion` at the last node (the tip)."""
+    return station_motion(solution, float(solution.model.nodes[-1, 1]), point)

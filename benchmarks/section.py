@@ -135,7 +135,7 @@ def clamp_variant(coarsening: float, length: float, n_elements: int, first_eleme
     """Station response drop from the restrained-warping clamp with one prism (run in a child process)."""
     import dataclasses
 
-    from beam1d import beam_from_case, mid_chord_point, named_loads, solve_linear, station_response
+    from beam1d import beam_from_case, mid_chord_point, named_loads, solve_linear, station_motion
     from beam1d.section import PrismSettings, analyze, end_compliance, mesh_section, section_from_case
     from beam1d.settings import BeamClamp
     from foilfsi.setup import load_setup
@@ -159,7 +159,7 @@ def clamp_variant(coarsening: float, length: float, n_elements: int, first_eleme
             sections=sections,
             end_compliance=restraint,
         )
-        station = station_response(solve_linear(beam, named_loads(beam, case, parse_load("reference"))), 1.19, point)
+        station = station_motion(solve_linear(beam, named_loads(beam, case, parse_load("reference"))), 1.19, point)
         responses.append((station.vertical_displacement, station.twist))
     (w_free, t_free), (w_held, t_held) = responses
     return {

@@ -34,7 +34,7 @@ from coupling.interfaces import (
     FluidLoads,
     FluidModel,
     HydrofoilStructure,
-    StationResponse,
+    StationMotion,
     StructuralModelKind,
 )
 from coupling.loop import CouplingResult, IterationRecord, couple
@@ -92,8 +92,8 @@ class FsiResult:
     model: StructuralModelKind
     condition: FlowCondition
     iterations: int
-    station: StationResponse
-    reference_station: StationResponse
+    station: StationMotion
+    reference_station: StationMotion
     tip_displacement: FloatArray
     reference_tip_displacement: FloatArray
     tip_twist_deg: float
@@ -114,7 +114,7 @@ class FsiResult:
         return True
 
     @property
-    def relative(self) -> StationResponse:
+    def relative(self) -> StationMotion:
         """Station response relative to the reference state (what the laser sheet measures)."""
         return self.station.relative_to(self.reference_station)
 
@@ -139,7 +139,7 @@ class FsiResult:
     def as_dict(self) -> dict[str, Any]:
         """The ``fsi`` JSON record of docs/cli.md, plus extras."""
 
-        def station(response: StationResponse) -> dict[str, float]:
+        def station(response: StationMotion) -> dict[str, float]:
             return {
                 "y_m": response.y,
                 "vertical_displacement_m": response.vertical_displacement,
@@ -247,8 +247,8 @@ def run_fsi(
 
     clock = time.perf_counter()
     reference_state = adapter.solve(loads_at_rest(fluid))
-    reference_station = adapter.station_response(reference_state, station_y)
-    reference_tip = adapter.station_response(reference_state, span)
+    reference_station = adapter.station_motion(reference_state, station_y)
+    reference_tip = adapter.station_motion(reference_state, span)
     times["reference"] = time.perf_counter() - clock
 
     archimede_cl = None
@@ -260,8 +260,8 @@ def run_fsi(
 
     result: CouplingResult = couple(adapter, fluid, settings, on_iteration=on_iteration)
     times.update({f"coupling_{key}": value for key, value in result.time_s.items()})
-    station = adapter.station_response(result.state, station_y)
-    tip = adapter.station_response(result.state, span)
+    station = adapter.station_motion(result.state, station_y)
+    tip = adapter.station_motion(result.state, span)
     force_flow = condition.vectors_to_flow_frame(result.loads.total_force[None, :])[0]
     times["total"] = time.perf_counter() - start
     return FsiResult(

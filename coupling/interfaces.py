@@ -25,13 +25,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from foiltools.errors import InputError
+from hydrofoil.motion import StationMotion
 
 __all__ = [
     "FloatArray",
     "FluidLoads",
     "FluidModel",
     "HydrofoilStructure",
-    "StationResponse",
+    "StationMotion",
     "StructuralModel",
     "StructuralModelKind",
     "StructuralState",
@@ -119,31 +120,6 @@ class FluidLoads:
         return np.cross(self.centers - np.asarray(point, dtype=float), self.forces).sum(axis=0)
 
 
-@dataclass(frozen=True)
-class StationResponse:
-    """Rigid motion of the section at a span station (as the laser sheet measures it).
-
-    Attributes
-    ----------
-    y
-        Span station, m from the clamp.
-    vertical_displacement
-        Vertical (+z, foil frame) displacement of the section, m.
-    twist_deg
-        Rotation about +y, nose-up positive, deg.
-    """
-
-    y: float
-    vertical_displacement: float
-    twist_deg: float
-
-    def relative_to(self, reference: StationResponse) -> StationResponse:
-        """This response minus a reference one (the experiment's no-flow subtraction, paper §4.1)."""
-        return StationResponse(
-            self.y, self.vertical_displacement - reference.vertical_displacement, self.twist_deg - reference.twist_deg
-        )
-
-
 @runtime_checkable
 class StructuralState(Protocol):
     """A solved structural state.
@@ -193,7 +169,7 @@ class StructuralModel(Protocol):
         """Positions (n, 3) of undeformed foil-frame points moved with the solved structure, m."""
         ...
 
-    def station_response(self, state: StructuralState, y: float) -> StationResponse:
+    def station_motion(self, state: StructuralState, y: float) -> StationMotion:
         """Vertical displacement and twist of the section at span station y (m)."""
         ...
 

@@ -260,7 +260,7 @@ class FoilModel:
     def section_reference_point(self, y: float) -> FloatArray:
         """Mid-chord point (3,) of the chord line of the section at y."""
         foil = self.case.foil
-        return foil.section_to_global(y, np.array([[0.5 * float(foil.chord_at(y)), 0.0]]))[0]
+        return foil.chord_midpoint(y)
 
     def section_motion(self, response: FoilResponse, y: float) -> SectionMotion:
         """Least-squares rigid motion of the section at y (its lateral skin points), as the laser sheet sees it."""

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from foiltools.errors import InputError
+from hydrofoil.motion import StationMotion
 
 __all__ = ["SectionMotion", "contour_weights", "fit_section_motion"]
 
@@ -23,39 +24,19 @@ FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
-class SectionMotion:
-    """Least-squares rigid motion of a section.
+class SectionMotion(StationMotion):
+    """The least-squares rigid motion of a section (a `hydrofoil.StationMotion`: y, the point where the
+    displacement is evaluated, its displacement [ux, uy, uz] with uy the weighted mean spanwise motion,
+    the twist) and how far the section's points depart from it.
 
     Attributes
     ----------
-    y
-        Span position of the section, m.
-    reference_point : (3,)
-        Where ``displacement`` is evaluated, m.
-    displacement : (3,)
-        Displacement of the reference point [ux, uy, uz], m (uy: weighted mean spanwise motion).
-    twist
-        Rotation about +y, rad, nose-up positive.
     rms_deviation
         Root-mean-square distance of the points from the fitted rigid motion, m (the section's own
         deformation).
     """
 
-    y: float
-    reference_point: FloatArray
-    displacement: FloatArray
-    twist: float
     rms_deviation: float
-
-    @property
-    def twist_deg(self) -> float:
-        """Twist in degrees, nose-up positive."""
-        return float(np.degrees(self.twist))
-
-    @property
-    def vertical_displacement(self) -> float:
-        """u_z of the reference point, m (positive up)."""
-        return float(self.displacement[2])
 
 
 def contour_weights(points: FloatArray) -> FloatArray:
@@ -117,7 +98,7 @@ def fit_section_motion(
     )
     return SectionMotion(
         y=float(np.mean(p[:, 1])),
-        reference_point=reference,
+        point=reference,
         displacement=displacement,
         twist=twist,
         rms_deviation=rms,

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from coupling.interfaces import FluidLoads, HydrofoilStructure, StationResponse, StructuralModelKind
+from coupling.interfaces import FluidLoads, HydrofoilStructure, StationMotion, StructuralModelKind
 from fem3d.settings import MeshLevel
 from foilfsi.fields import FaceField, ModelFields, Spanwise
 from foilfsi.setup import CaseSetup
@@ -156,9 +156,9 @@ class ObservedStructure:
         """Points (n, 3) moved with the solved structure, m."""
         return self.structure.displaced(state, points)
 
-    def station_response(self, state: Any, y: float) -> StationResponse:
+    def station_motion(self, state: Any, y: float) -> StationMotion:
         """Vertical displacement and twist of the section at span station y (m)."""
-        return self.structure.station_response(state, y)
+        return self.structure.station_motion(state, y)
 
 
 def coupled_run_fields(
@@ -213,7 +213,7 @@ def coupled_run_fields(
         snapshots.append((iteration, surface.with_flow(pressure=pressure)))
     final = snapshots[-1][1]
     stations = spanwise_stations(setup, level)
-    motions = [structure.station_response(states[-1], float(y)) for y in stations]
+    motions = [structure.station_motion(states[-1], float(y)) for y in stations]
     spanwise = Spanwise(
         tuple(stations.tolist()),
         tuple(m.vertical_displacement for m in motions),

@@ -55,12 +55,7 @@ SURFACE_SECTIONS, SURFACE_POINTS_PER_SIDE = 45, 40
 
 def mid_chord_points(case: Case, stations: FloatArray) -> FloatArray:
     """The mid-chord point on the chord line of each station (k, 3), foil frame, m."""
-    return np.array(
-        [
-            case.foil.section_to_global(float(y), np.array([[0.5 * float(case.foil.chord_at(y)), 0.0]]))[0]
-            for y in stations
-        ]
-    )
+    return np.array([case.foil.chord_midpoint(float(y)) for y in stations])
 
 
 def spanwise_stations(setup: CaseSetup, level: MeshLevel) -> FloatArray:
@@ -246,7 +241,7 @@ class BeamFamily:
     ) -> tuple[StructureResult, Any]:
         """The beam under a named load (linear or nonlinear as ``setup.beam`` says); with ``bend_twist``
         the bend-twist ratio of two tip forces (`beam1d.bend_twist.bend_twist_ratio`) as well."""
-        from beam1d import foil_surface_grid, named_loads, solve, station_response, tip_response, write_vtu
+        from beam1d import foil_surface_grid, named_loads, solve, station_motion, tip_motion, write_vtu
         from beam1d.bend_twist import bend_twist_ratio
 
         case, model = setup.case, built.model
@@ -255,8 +250,8 @@ class BeamFamily:
         solution = solve(model, loads, setup.beam)
         solve_time = time.perf_counter() - start
         tracked = mid_chord_points(case, np.array([case.station_y, case.foil.span]))
-        station = station_response(solution, case.station_y, tracked[0])
-        tip = tip_response(solution, tracked[1])
+        station = station_motion(solution, case.station_y, tracked[0])
+        tip = tip_motion(solution, tracked[1])
         times = {**built.time_s, "mesh": float(built.time_s.get("build", 0.0))}
         times["assemble"] = float(solution.time_s.get("assemble", 0.0))
         details: dict[str, Any] = {
@@ -316,11 +311,11 @@ class BeamFamily:
 
     def spanwise(self, setup: CaseSetup, built: Built, state: Any, level: MeshLevel) -> Spanwise:
         """The beam's section motion at the 3D mesh's layers (rigid sections, mid-chord point)."""
-        from beam1d import station_response
+        from beam1d import station_motion
 
         stations = spanwise_stations(setup, level)
         tracked = mid_chord_points(setup.case, stations)
-        motions = [station_response(state, float(y), point) for y, point in zip(stations, tracked, strict=True)]
+        motions = [station_motion(state, float(y), point) for y, point in zip(stations, tracked, strict=True)]
         return Spanwise(
             tuple(stations.tolist()),
             tuple(m.vertical_displacement for m in motions),
@@ -470,10 +465,10 @@ class FoilFamily:
             time_s=times,
             details=details,
             station_extras={
-                "reference_point_m": station.reference_point.tolist(),
+                "reference_point_m": station.point.tolist(),
                 "rms_deviation_m": station.rms_deviation,
             },
-            tip_extras={"reference_point_m": tip.reference_point.tolist()},
+            tip_extras={"reference_point_m": tip.point.tolist()},
         )
         return result, response
 

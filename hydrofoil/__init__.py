@@ -39,6 +39,7 @@ from hydrofoil.materials import (
     rotated_stiffness,
     transversely_isotropic_material,
 )
+from hydrofoil.motion import StationMotion
 from hydrofoil.properties import SectionSummary, net_upward_force, section_summary
 
 __all__ = [
@@ -63,6 +64,7 @@ __all__ = [
     "SectionSummary",
     "Skin",
     "SkinRegion",
+    "StationMotion",
     "Surface",
     "Water",
     "bond_matrix",

@@ -296,6 +296,11 @@ class Foil:
         """The section contour at station y in its own chord frame (LE at x = 0, untwisted), m."""
         return Profile.from_naca(self.section, float(self.chord_at(y)), n_per_side)
 
+    def chord_midpoint(self, y: float) -> FloatArray:
+        """The mid-chord point on the chord line of the section at span station y (3,), foil frame, m: the
+        point whose displacement the experiment reports (seed paper §2.2)."""
+        return self.section_to_global(float(y), np.array([[0.5 * float(self.chord_at(y)), 0.0]]))[0]
+
     def section_to_global(self, y: float, points: FloatArray) -> FloatArray:
         """Map section-plane points (n, 2) at station y into the undeformed global frame (n, 3).
 

@@ -15,7 +15,7 @@ from beam1d import (
     named_loads,
     solve,
     solve_linear,
-    station_response,
+    station_motion,
 )
 from beam1d.section import analyze, bend_twist_corrected, section_from_case
 from beam1d.settings import BeamClamp, BeamSettings, SectionMeshSettings
@@ -54,11 +54,11 @@ def test_reference_load_bends_the_foil_up_and_twists_it_nose_up(case, section, e
     loads = named_loads(model, case, parse_load("reference"))
     assert loads.resultant(model)[2] == pytest.approx(net_upward_force(case), rel=0.01)
     point = mid_chord_point(case, case.station_y)
-    coupled = station_response(solve(model, loads, BeamSettings()), case.station_y, point)
+    coupled = station_motion(solve(model, loads, BeamSettings()), case.station_y, point)
     assert coupled.vertical_displacement > 0.0
     assert coupled.twist > 0.0
     uncoupled_model = beam_from_case(case, sections=section, k45_scale=0.0, end_compliance=end_compliance)
-    uncoupled = station_response(solve(uncoupled_model, loads, BeamSettings()), case.station_y, point)
+    uncoupled = station_motion(solve(uncoupled_model, loads, BeamSettings()), case.station_y, point)
     assert uncoupled.twist < coupled.twist
     assert section.compliance_about(section.shear_center)[3, 4] > 0.0
 
@@ -138,7 +138,7 @@ def test_cli_structure_1d_record(case, section, end_compliance, capsys, tmp_path
     assert record["station"]["y_m"] == pytest.approx(1.19)
     assert record["k45_scale"] == BeamSettings().k45_scale
     model = beam_from_case(case, sections=section, end_compliance=end_compliance)
-    direct = station_response(
+    direct = station_motion(
         solve(model, named_loads(model, case, parse_load("tip-force:10@0.25")), BeamSettings()),
         case.station_y,
         mid_chord_point(case, case.station_y),

@@ -14,9 +14,9 @@ from beam1d import (
     nodal_loads,
     solve_linear,
     solve_nonlinear,
-    station_response,
+    station_motion,
     straight_beam,
-    tip_response,
+    tip_motion,
     write_vtu,
 )
 from beam1d.rotations import rotation_about
@@ -111,11 +111,11 @@ def test_station_twist_and_vertical_displacement_under_a_tip_torque() -> None:
     solution = solve_linear(model, nodal_loads(model, -1, [0.0, 0.0, 0.0, 0.0, torque, 0.0]))
     tolerance = solve_tolerance(linear_stiffness(model, free_only=True))
     y = 1.19
-    station = station_response(solution, y, point=[0.125, y, 0.0])
+    station = station_motion(solution, y, point=[0.125, y, 0.0])
     twist = torque * y / (G * J_TORSION)
     assert station.twist == pytest.approx(twist, rel=tolerance)
     assert station.vertical_displacement == pytest.approx(-(0.125 - 0.08) * twist, rel=tolerance)
-    assert tip_response(solution).twist == pytest.approx(torque * 1.375 / (G * J_TORSION), rel=tolerance)
+    assert tip_motion(solution).twist == pytest.approx(torque * 1.375 / (G * J_TORSION), rel=tolerance)
 
 
 def test_nonlinear_twist_is_the_chord_angle() -> None:
@@ -127,8 +127,8 @@ def test_nonlinear_twist_is_the_chord_angle() -> None:
     template = solve_nonlinear(model, nodal_loads(model, -1, [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]), load_steps=1)
     rotation = rotation_about([0, 1, 0], 0.3) @ rotation_about([1, 0, 0], 0.2)
     turned = replace(template, rotations=np.broadcast_to(rotation, (3, 3, 3)).copy())
-    assert station_response(turned, 0.5).twist == pytest.approx(0.3, rel=16 * EPS)
-    assert np.allclose(station_response(turned, 0.5).rotation, rotation)
+    assert station_motion(turned, 0.5).twist == pytest.approx(0.3, rel=16 * EPS)
+    assert np.allclose(station_motion(turned, 0.5).rotation, rotation)
 
 
 def test_vtu_holds_the_beam_and_the_reconstructed_surface(tmp_path) -> None:

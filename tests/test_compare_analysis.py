@@ -6,7 +6,7 @@ the answer is exact.
 - Relative differences take the 3D model as the reference.
 - The station motion of both models is the same measure: the 3D model's rigid fit of a section's
   points (`fem3d.station.fit_section_motion`, the laser sheet of the paper's §2.2) applied to the
-  beam's reconstructed rigid sections gives the beam's own `station_response` (two implementations of
+  beam's reconstructed rigid sections gives the beam's own `station_motion` (two implementations of
   one definition).
 """
 
@@ -102,7 +102,7 @@ def test_section_fit_of_the_reconstructed_beam_equals_the_beam_station_response(
     """Linear beam under tip-force:100@0.25: the 3D model's section fit, applied to the beam's
     reconstructed rigid sections at the 3D mesh's layers, gives the beam's station displacement and
     twist (a linear rigid motion, which the fit recovers exactly: 64 eps of the chord and of a radian)."""
-    from beam1d import beam_from_case, displaced_points, named_loads, solve, station_response
+    from beam1d import beam_from_case, displaced_points, named_loads, solve, station_motion
     from hydrofoil import parse_load
 
     case = load_case(None)
@@ -115,7 +115,7 @@ def test_section_fit_of_the_reconstructed_beam_equals_the_beam_station_response(
         y = float(stations[k])
         section = case.foil.section_to_global(y, case.profile(y, 40).points)
         fitted = fit_section_motion(section, displaced_points(solution, section) - section, tracked[k])
-        own = station_response(solution, y, tracked[k])
+        own = station_motion(solution, y, tracked[k])
         assert fitted.vertical_displacement == pytest.approx(own.vertical_displacement, abs=64 * EPS * case.foil.chord)
         assert fitted.twist == pytest.approx(own.twist, abs=64 * EPS)
     assert own.twist > 0.0  # the default lay-up twists nose-up when bent up

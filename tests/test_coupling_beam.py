@@ -121,4 +121,4 @@ def test_sections_move_rigidly_under_a_tip_torque() -> None:
     before = np.linalg.norm(vertices - axis, axis=1)
     after = np.linalg.norm(moved - moved_axis, axis=1)
     assert np.abs(after - before).max() < 16 * EPS * np.abs(vertices).max()  # module doc
-    assert structure.station_response(state, 1.19).twist_deg > 0.0  # a nose-up torque twists nose-up
+    assert structure.station_motion(state, 1.19).twist_deg > 0.0  # a nose-up torque twists nose-up

@@ -140,8 +140,8 @@ def test_1d_3d_difference_is_the_structural_difference_amplified_by_the_coupling
     rest = loads_at_rest(validation_fluid)
 
     def relative(adapter):
-        return adapter.station_response(adapter.solve(loads), 1.19).relative_to(
-            adapter.station_response(adapter.solve(rest), 1.19)
+        return adapter.station_motion(adapter.solve(loads), 1.19).relative_to(
+            adapter.station_motion(adapter.solve(rest), 1.19)
         )
 
     one_static, three_static = relative(one_adapter), relative(three_adapter)

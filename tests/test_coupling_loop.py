@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 
-from coupling.interfaces import FluidLoads, StationResponse, StructuralModel
+from coupling.interfaces import FluidLoads, StationMotion, StructuralModel
 from coupling.loop import StaticDivergenceError, couple, dominant_eigenvalue
 from coupling.settings import CouplingSettings, Relaxation
 from coupling.strip import StripTheory
@@ -78,8 +78,8 @@ class TorsionSpringFoil:
     def displaced(self, state: SpringState, points: np.ndarray) -> np.ndarray:
         return self._rotated(state.twist, points)
 
-    def station_response(self, state: SpringState, y: float) -> StationResponse:
-        return StationResponse(y, 0.0, math.degrees(state.twist))
+    def station_motion(self, state: SpringState, y: float) -> StationMotion:
+        return StationMotion(y, np.zeros(3), np.zeros(3), state.twist)
 
 
 def _models(q_ratio: float) -> tuple[TorsionSpringFoil, StripTheory]:

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from coupling.fsi import FsiResult
-from coupling.interfaces import StationResponse, StructuralModelKind
+from coupling.interfaces import StationMotion, StructuralModelKind
 from foilfsi import recording
 from foilfsi.fields import FaceField, ModelFields, SurfaceState
 from hydrofoil import FlowCondition, load_case
@@ -84,8 +84,9 @@ def fsi_recording(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, FsiRe
     displacement = rigid_section_displacement(vertices, case.foil.span, case.foil.chord)
     pressure = -320.0 * np.cos(np.linspace(0.0, 2.0 * np.pi, len(quads)))  # q = 320 Pa at 0.8 m/s
     fs_vertices = np.array([[-1.0, -1.0, 0.0], [2.0, -1.0, 0.0], [2.0, 3.0, 0.0], [-1.0, 3.0, 0.0]])
-    station = StationResponse(1.19, 0.031, 1.2)
-    at_rest = StationResponse(1.19, 0.0, 0.0)
+    point = np.array([0.125, 1.19, 0.0])
+    station = StationMotion(1.19, point, np.array([0.0, 0.0, 0.031]), math.radians(1.2))
+    at_rest = StationMotion(1.19, point, np.zeros(3), 0.0)
     result = FsiResult(
         model=StructuralModelKind.FOIL3D,
         condition=FlowCondition(0.8, 4.0, 0.69),

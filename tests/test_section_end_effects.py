@@ -23,7 +23,7 @@ from beam1d import (
     named_loads,
     solve_linear,
     solve_nonlinear,
-    station_response,
+    station_motion,
     straight_beam,
 )
 from beam1d.section import (
@@ -177,8 +177,8 @@ def test_default_foil_clamp_stiffens_by_about_five_percent(case) -> None:
     assert not np.any(classical.root_compliance)
     point = mid_chord_point(case, case.station_y)
     loads = named_loads(beam, case, parse_load("reference"))
-    held = station_response(solve_linear(beam, loads), case.station_y, point)
-    beam_theory = station_response(solve_linear(classical, loads), case.station_y, point)
+    held = station_motion(solve_linear(beam, loads), case.station_y, point)
+    beam_theory = station_motion(solve_linear(classical, loads), case.station_y, point)
     displacement_drop = 1.0 - held.vertical_displacement / beam_theory.vertical_displacement
     twist_drop = 1.0 - held.twist / beam_theory.twist
     print(f"restrained-warping clamp: displacement -{100 * displacement_drop:.2f} %, twist -{100 * twist_drop:.2f} %")
@@ -236,7 +236,7 @@ def test_beam_with_the_restrained_clamp_reproduces_the_extruded_solid_cantilever
     stations = np.array([station, span])
     beam_motion = []
     for y in stations:
-        response = station_response(solve_linear(beam, nodal), float(y), np.array([0.0, y, 0.0]))
+        response = station_motion(solve_linear(beam, nodal), float(y), np.array([0.0, y, 0.0]))
         beam_motion.append((response.vertical_displacement, response.twist))
     beam_motion = np.array(beam_motion)
     # the same force about the section origin (the solid's reference), section order [y, x, z]
@@ -244,7 +244,7 @@ def test_beam_with_the_restrained_clamp_reproduces_the_extruded_solid_cantilever
     tip = np.concatenate([force[[1, 0, 2]], moment[[1, 0, 2]]])
     solid = extruded_cantilever(mesh, span, tip, stations, PrismSettings(n_elements=60))[:, [2, 3]]
     free = straight_beam(span, 40, section)
-    classical = station_response(solve_linear(free, nodal), station, np.array([0.0, station, 0.0]))
+    classical = station_motion(solve_linear(free, nodal), station, np.array([0.0, station, 0.0]))
     print(
         f"{name} at y = {station} m: beam w {beam_motion[0, 0] * 1e3:.3f} mm, twist "
         f"{np.degrees(beam_motion[0, 1]):.4f} deg; solid {solid[0, 0] * 1e3:.3f} mm, "

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from beam1d import beam_from_case, mid_chord_point, named_loads, solve_linear, tip_response
+from beam1d import beam_from_case, mid_chord_point, named_loads, solve_linear, tip_motion
 from beam1d.section import analyze, section_from_case
 from beam1d.settings import BeamClamp, BeamSettings, SectionMeshSettings
 from fem3d.shells import (
@@ -50,7 +50,7 @@ def beam_tip():
     model = beam_from_case(skin_only, BeamSettings(clamp=BeamClamp.FREE_WARPING), sections=section, k45_scale=1.0)
     loads = named_loads(model, skin_only, parse_load(f"tip-force:1@{CHORD_FRACTION}"))
     span = case.foil.span
-    response = tip_response(solve_linear(model, loads), mid_chord_point(case, span))
+    response = tip_motion(solve_linear(model, loads), mid_chord_point(case, span))
     return case, response
 
 

@@ -20,7 +20,7 @@ import numpy as np
 import beam1d
 from beam1d import BeamLoads, BeamModel, BeamSolution
 from beam1d.settings import BeamSettings
-from coupling.interfaces import FloatArray, FluidLoads, StationResponse, StructuralModelKind
+from coupling.interfaces import FloatArray, FluidLoads, StationMotion, StructuralModelKind
 from coupling.settings import CouplingSettings
 from coupling.transfer.forces import FaceForces, PointForces, SubfaceForces
 from foiltools.errors import InputError
@@ -185,10 +185,9 @@ class BeamStructure:
         """Points of the undeformed foil moved rigidly with their sections (beam reconstruction)."""
         return beam1d.displaced_points(state.solution, points)
 
-    def station_response(self, state: BeamState, y: float) -> StationResponse:
+    def station_motion(self, state: BeamState, y: float) -> StationMotion:
         """Vertical displacement of the tracked point and twist of the section at y."""
-        response = beam1d.station_response(state.solution, y, self.section_point(y))
-        return StationResponse(float(y), response.vertical_displacement, response.twist_deg)
+        return beam1d.station_motion(state.solution, y, self.section_point(y))
 
 
 def _relative(difference: FloatArray, reference: FloatArray) -> float:

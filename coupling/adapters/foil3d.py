@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from coupling.interfaces import FloatArray, FluidLoads, StationResponse, StructuralModelKind
+from coupling.interfaces import FloatArray, FluidLoads, StationMotion, StructuralModelKind
 from coupling.settings import CouplingSettings
 from coupling.transfer.cutting import polygon_geometry
 from coupling.transfer.idw import InverseDistanceWeighting, pressure_conservation
@@ -231,7 +231,6 @@ class Foil3dStructure:
             transfer = self.rbf.prepared(self.wetted_points(), targets)
         return targets + transfer.apply(state.response.skin_displacements)
 
-    def station_response(self, state: Foil3dState, y: float) -> StationResponse:
+    def station_motion(self, state: Foil3dState, y: float) -> StationMotion:
         """Least-squares rigid motion of the section at y (a node layer of the mesh)."""
-        motion = self.model.section_motion(state.response, y)
-        return StationResponse(float(y), motion.vertical_displacement, motion.twist_deg)
+        return self.model.section_motion(state.response, y)

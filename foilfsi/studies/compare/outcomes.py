@@ -13,7 +13,7 @@ from typing import Any, Generic, TypeVar
 
 from beam1d.settings import BeamClamp
 from coupling.fsi import FsiResult
-from coupling.interfaces import StationResponse, StructuralModelKind
+from coupling.interfaces import StationMotion, StructuralModelKind
 from foilfsi.fields import ModelFields, Spanwise
 from foilfsi.structural_models import StructureResult
 
@@ -229,7 +229,7 @@ class FsiOutcome:
         return float(self.result.condition.alpha_deg)
 
     @property
-    def relative(self) -> StationResponse:
+    def relative(self) -> StationMotion:
         """Station response relative to the no-flow reference state."""
         return self.result.relative
 
