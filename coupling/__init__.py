@@ -6,12 +6,17 @@ the `foilfsi` package, which builds on this one.
 
 Coupling layers: `coupling.interfaces` (protocols and the data crossing them) -> `coupling.transfer`
 (IDW, RBF, cut faces) -> `coupling.adapters` (beam1d, fem3d, bem behind the protocols) ->
-`coupling.loop` (the partitioned iteration) -> `coupling.fsi` (reference state and coupled run).
+`coupling.acceleration` and `coupling.convergence` (the loop's strategies: constant, Aitken and IQN-ILS
+relaxation; the convergence criterion and the divergence monitor, over the iterates of
+`coupling.secants` and the records of `coupling.records`) -> `coupling.loop` (the partitioned
+iteration) -> `coupling.fsi` (reference state and coupled run).
 """
 
+from coupling.acceleration import Acceleration, AitkenRelaxation, ConstantRelaxation, InterfaceQuasiNewton
 from coupling.adapters.beam import BeamStructure
 from coupling.adapters.foil3d import Foil3dStructure
 from coupling.adapters.panels import PanelMethodFluid
+from coupling.convergence import ConvergenceCriterion, DivergenceMonitor
 from coupling.fsi import FsiResult, bend_twist_ratio, loads_at_rest, run_fsi
 from coupling.interfaces import (
     FluidLoads,
@@ -22,19 +27,34 @@ from coupling.interfaces import (
     StructuralModelKind,
     StructuralState,
 )
-from coupling.loop import CouplingResult, IterationRecord, StaticDivergenceError, couple, dominant_eigenvalue
+from coupling.loop import (
+    CouplingResult,
+    CouplingScheme,
+    IterationRecord,
+    StaticDivergenceError,
+    couple,
+    coupling_scheme,
+    dominant_eigenvalue,
+)
 from coupling.settings import CouplingSettings, RbfKernelKind, Relaxation, read_coupling_settings
 from coupling.strip import StripTheory
 
 __all__ = [
+    "Acceleration",
+    "AitkenRelaxation",
     "BeamStructure",
+    "ConstantRelaxation",
+    "ConvergenceCriterion",
     "CouplingResult",
+    "CouplingScheme",
     "CouplingSettings",
+    "DivergenceMonitor",
     "FluidLoads",
     "FluidModel",
     "Foil3dStructure",
     "FsiResult",
     "HydrofoilStructure",
+    "InterfaceQuasiNewton",
     "IterationRecord",
     "PanelMethodFluid",
     "RbfKernelKind",
@@ -47,6 +67,7 @@ __all__ = [
     "StructuralState",
     "bend_twist_ratio",
     "couple",
+    "coupling_scheme",
     "dominant_eigenvalue",
     "loads_at_rest",
     "read_coupling_settings",

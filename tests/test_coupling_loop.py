@@ -28,8 +28,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 
+from coupling.acceleration import Acceleration, ConstantRelaxation, InterfaceQuasiNewton
 from coupling.interfaces import FluidLoads, StationResponse, StructuralModel
-from coupling.loop import StaticDivergenceError, couple, dominant_eigenvalue
+from coupling.loop import CouplingScheme, StaticDivergenceError, couple, coupling_scheme, dominant_eigenvalue
+from coupling.secants import Iterate, SecantHistory
 from coupling.settings import CouplingSettings, Relaxation
 from coupling.strip import StripTheory
 from coupling.transfer.forces import FaceForces
@@ -209,3 +211,73 @@ def test_dominant_eigenvalue_of_a_multimode_linear_map(relaxation: Relaxation, s
         previous_x, previous_r = x, residual
         x = x + omega * residual
     assert dominant_eigenvalue(steps_x, steps_r) == pytest.approx(spectral_radius, rel=2e-3)
+
+
+def test_constant_relaxation_contracts_at_the_relaxed_rate() -> None:
+    """x_I = x_(I-1) + omega r_I on the linear map contracts at rho = 1 - omega (1 - lambda).
+
+    From x_0 = 0 with x* = lambda alpha / (1 - lambda): x_I = x* (1 - rho^I), the structure's twist
+    theta_I = lambda x_(I-1) + lambda alpha = x* (1 - lambda rho^(I-1)), so eps_s = lambda rho^(I-2)
+    (1 - rho) / (1 - lambda rho^(I-1)) and eps_f = x* rho^(I-1) (1 - rho) / (alpha + x_I): the loop
+    stops at the first I >= 2 where both are below 0.5 %. The secant pairs see the Jacobian of the
+    map itself, whatever the relaxation: the eigenvalue estimate is lambda (module doc's tolerance).
+    """
+    q_ratio, omega = 0.8, 0.5
+    structure, fluid = _models(q_ratio)
+    scheme = CouplingScheme(acceleration=ConstantRelaxation(omega), max_iterations=200)
+    result = couple(structure, fluid, scheme)
+    rate, alpha, fixed = 1.0 - omega * (1.0 - q_ratio), math.radians(ALPHA_DEG), _exact_twist(q_ratio)
+
+    def settled(i: int) -> bool:
+        eps_s = q_ratio * rate ** (i - 2) * (1.0 - rate) / (1.0 - q_ratio * rate ** (i - 1))
+        eps_f = fixed * rate ** (i - 1) * (1.0 - rate) / (alpha + fixed * (1.0 - rate**i))
+        return eps_s < 0.005 and eps_f < 0.005
+
+    assert result.iterations == next(i for i in range(2, 500) if settled(i))
+    assert all(record.relaxation == omega for record in result.history)
+    # Round-off of one iteration (a sum over 10 strips and a few products: about 30 eps) decays at the
+    # rate rho, so the iterations add up to at most 30 eps / (1 - rho) (measured 0).
+    drift = 30 * EPS / (1.0 - rate)
+    assert result.state.twist == pytest.approx(fixed * (1.0 - q_ratio * rate ** (result.iterations - 1)), rel=drift)
+    assert result.dominant_eigenvalue == pytest.approx(q_ratio, rel=100 * EPS / 0.005)  # module doc
+
+
+def test_interface_quasi_newton_reaches_the_fixed_point_of_a_linear_map() -> None:
+    """IQN-ILS keeping every secant column is Anderson acceleration with full memory, which on a linear
+    map x -> J x + b is equivalent to GMRES on (I - J) x = b (H. F. Walker and P. Ni, "Anderson
+    acceleration for fixed-point iterations", SIAM J. Numer. Anal. 49 (2011) 1715-1735): in exact
+    arithmetic it lands on the fixed point within n + 1 steps, below divergence and beyond it (a
+    Newton-like method converges to the unstable equilibrium too). Tolerance: the forward error of a
+    backward-stable solve, 100 cond(I - J) eps (tests/round_off.py; measured below 1e-13 relative).
+    The 12-mode map of the eigenvalue test below; the strategy is driven without the loop.
+    """
+    n = 12
+    for spectral_radius in (0.6, 0.97, 1.5):
+        rng = np.random.default_rng(3)
+        eigenvalues = spectral_radius / (2.0 * np.arange(n) + 1.0) ** 2
+        basis = np.linalg.qr(rng.normal(size=(n, n)))[0] + 0.3 * rng.normal(size=(n, n))
+        jacobian = basis @ np.diag(eigenvalues) @ np.linalg.inv(basis)
+        load = rng.normal(size=n)
+        fixed_point = np.linalg.solve(np.eye(n) - jacobian, load)
+        acceleration: Acceleration = InterfaceQuasiNewton(initial_omega=0.5)
+        shape, history = np.zeros((n, 1)), SecantHistory()
+        for _ in range(n + 1):
+            target = (jacobian @ shape[:, 0] + load)[:, None]
+            history = history.extended(Iterate(shape, target, target - shape))
+            step = acceleration.next_shape(history)
+            shape, acceleration = step.shape, step.acceleration
+        tolerance = 100 * np.linalg.cond(np.eye(n) - jacobian) * EPS
+        error = np.linalg.norm(shape[:, 0] - fixed_point) / np.linalg.norm(fixed_point)
+        assert error <= tolerance, spectral_radius
+
+
+def test_one_scheme_serves_many_runs() -> None:
+    """The strategies are frozen: Aitken's factor of one run does not leak into the next, and the
+    scheme built from the settings gives the run of the settings themselves."""
+    structure, fluid = _models(0.9)
+    settings = CouplingSettings(relaxation=Relaxation.AITKEN, initial_relaxation=0.5, max_iterations=20)
+    scheme = coupling_scheme(settings)
+    first, second, from_settings = (couple(structure, fluid, s) for s in (scheme, scheme, settings))
+    assert first.history[0].relaxation == second.history[0].relaxation == 0.5
+    assert [record.tip_vector_m for record in first.history] == [record.tip_vector_m for record in second.history]
+    assert [record.relaxation for record in first.history] == [record.relaxation for record in from_settings.history]
