@@ -138,6 +138,24 @@ def cut_faces(
     Corners closer to a plane than 1e-9 of the mesh size count as lying on it, so faces whose edges
     already sit on a plane are not split into slivers.
     """
+    points, face_array = _checked_mesh(vertices, faces)
+    origins, normals = _checked_planes(plane_points, plane_normals)
+    tolerance = 1e-9 * float(np.ptp(points, axis=0).max())
+    corners = _Corners(points)
+    subfaces = _Subfaces.of(face_array)
+    # The planes in order: each splits the polygons it crosses, the part ahead of it is the next slab's.
+    for plane, (origin, normal) in enumerate(zip(origins, normals, strict=True)):
+        _cut_by_plane(subfaces, corners, origin, normal, plane + 1, tolerance)
+    return FaceSubdivision(
+        corners.weight_matrix(),
+        _padded(subfaces.polygons),
+        np.asarray(subfaces.parents, dtype=np.int64),
+        np.asarray(subfaces.slabs, dtype=np.int64),
+    )
+
+
+def _checked_mesh(vertices: FloatArray, faces: IntArray) -> tuple[FloatArray, IntArray]:
+    """The vertices (n_vertices, 3) and faces (n_faces, max_corners) as arrays; `InputError` if malformed."""
     points = np.asarray(vertices, dtype=float)
     face_array = np.asarray(faces)
     if points.ndim != 2 or points.shape[1] != 3:
@@ -146,78 +164,128 @@ def cut_faces(
         raise InputError(
             "cut.faces", f"expected (n, >= 3) vertex indices below {len(points)}, got shape {face_array.shape}"
         )
+    return points, face_array
+
+
+def _checked_planes(plane_points: FloatArray, plane_normals: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The plane points (n_planes, 3) and unit normals (n_planes, 3); `InputError` if their numbers differ."""
     origins = np.asarray(plane_points, dtype=float).reshape(-1, 3)
     normals = np.asarray(plane_normals, dtype=float).reshape(-1, 3)
     if origins.shape != normals.shape:
         raise InputError("cut.planes", "expected as many plane normals as plane points")
-    normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
-    tolerance = 1e-9 * float(np.ptp(points, axis=0).max())
+    return origins, normals / np.linalg.norm(normals, axis=1, keepdims=True)
 
-    # Corners: sparse rows over the mesh vertices, kept as (vertex indices, weights) lists.
-    corner_indices: list[np.ndarray] = [np.array([i]) for i in range(len(points))]
-    corner_weights: list[np.ndarray] = [np.array([1.0]) for _ in range(len(points))]
-    corner_positions = [points]
-    n_corners = len(points)
 
-    polygons: list[list[int]] = [[int(v) for v in row if v >= 0] for row in face_array]
-    parents = list(range(len(face_array)))
-    slabs = [0] * len(face_array)
+class _Corners:
+    """The sub-face corners while the planes cut: sparse rows over the mesh vertices, and their positions.
 
-    def position(index: int) -> np.ndarray:
-        return points[corner_indices[index]].T @ corner_weights[index]
+    Corner i < n_vertices is vertex i; every later corner is a point on an edge between two earlier
+    corners, so its row is their rows' weighted sum. Positions (m) are kept in blocks (the vertices,
+    then the corners added by each plane) for the signed distances to the next plane.
+    """
 
-    def edge_point(a: int, b: int, t: float) -> int:
-        nonlocal n_corners
+    def __init__(self, points: FloatArray) -> None:
+        self.points = points
+        self.indices: list[np.ndarray] = [np.array([i]) for i in range(len(points))]
+        self.weights: list[np.ndarray] = [np.array([1.0]) for _ in range(len(points))]
+        self.position_blocks: list[FloatArray] = [points]
+        self.new_positions: list[FloatArray] = []
+
+    def signed_distances(self, origin: FloatArray, normal: FloatArray) -> FloatArray:
+        """Signed distances (n_corners,) of every corner so far to the plane through ``origin``, m."""
+        if self.new_positions:
+            self.position_blocks.append(np.array(self.new_positions))
+            self.new_positions = []
+        return (np.vstack(self.position_blocks) - origin) @ normal
+
+    def on_edge(self, a: int, b: int, fraction: float) -> int:
+        """Add the corner (1 - fraction) c_a + fraction c_b and return its index."""
         merged: dict[int, float] = {}
-        for i, w in zip(corner_indices[a], corner_weights[a], strict=True):
-            merged[int(i)] = merged.get(int(i), 0.0) + (1.0 - t) * w
-        for i, w in zip(corner_indices[b], corner_weights[b], strict=True):
-            merged[int(i)] = merged.get(int(i), 0.0) + t * w
-        corner_indices.append(np.fromiter(merged.keys(), dtype=np.int64))
-        corner_weights.append(np.fromiter(merged.values(), dtype=float))
-        n_corners += 1
-        return n_corners - 1
+        for i, w in zip(self.indices[a], self.weights[a], strict=True):
+            merged[int(i)] = merged.get(int(i), 0.0) + (1.0 - fraction) * w
+        for i, w in zip(self.indices[b], self.weights[b], strict=True):
+            merged[int(i)] = merged.get(int(i), 0.0) + fraction * w
+        self.indices.append(np.fromiter(merged.keys(), dtype=np.int64))
+        self.weights.append(np.fromiter(merged.values(), dtype=float))
+        self.new_positions.append(self.points[self.indices[-1]].T @ self.weights[-1])
+        return len(self.indices) - 1
 
-    for plane, (origin, normal) in enumerate(zip(origins, normals, strict=True)):
-        signed = (np.vstack(corner_positions) - origin) @ normal
-        lengths = np.fromiter((len(p) for p in polygons), dtype=np.int64, count=len(polygons))
-        offsets = np.concatenate([[0], np.cumsum(lengths)[:-1]])
-        distance_flat = signed[np.concatenate(polygons)]
-        largest = np.maximum.reduceat(distance_flat, offsets)
-        smallest = np.minimum.reduceat(distance_flat, offsets)
-        for p_index in np.flatnonzero(smallest >= -tolerance):  # entirely ahead (or on): beyond this plane
-            slabs[p_index] = plane + 1
-        new_positions: list[np.ndarray] = []
-        for p_index in np.flatnonzero((smallest < -tolerance) & (largest > tolerance)):
-            polygon = polygons[p_index]
-            distance = signed[polygon]
-            behind: list[int] = []
-            ahead: list[int] = []
-            for i, corner in enumerate(polygon):
-                following = polygon[(i + 1) % len(polygon)]
-                d0, d1 = distance[i], distance[(i + 1) % len(polygon)]
-                if d0 <= tolerance:
-                    behind.append(corner)
-                if d0 >= -tolerance:
-                    ahead.append(corner)
-                if (d0 < -tolerance and d1 > tolerance) or (d0 > tolerance and d1 < -tolerance):
-                    new = edge_point(corner, following, float(d0 / (d0 - d1)))
-                    new_positions.append(position(new))
-                    behind.append(new)
-                    ahead.append(new)
-            polygons[p_index] = behind
-            polygons.append(ahead)
-            parents.append(parents[p_index])
-            slabs.append(plane + 1)
-        if new_positions:
-            corner_positions.append(np.array(new_positions))
+    def weight_matrix(self) -> sparse.csr_array:
+        """The (n_corners, n_vertices) matrix of the rows."""
+        rows = np.concatenate([np.full(len(ix), row) for row, ix in enumerate(self.indices)])
+        columns = np.concatenate(self.indices)
+        weights = np.concatenate(self.weights)
+        return sparse.csr_array((weights, (rows, columns)), shape=(len(self.indices), len(self.points)))
 
-    rows = np.concatenate([np.full(len(ix), row) for row, ix in enumerate(corner_indices)])
-    columns = np.concatenate(corner_indices)
-    weights = np.concatenate(corner_weights)
-    matrix = sparse.csr_array((weights, (rows, columns)), shape=(n_corners, len(points)))
+
+@dataclass
+class _Subfaces:
+    """The sub-faces while the planes cut: corner indices of each polygon, its parent face and its slab."""
+
+    polygons: list[list[int]]
+    parents: list[int]
+    slabs: list[int]
+
+    @classmethod
+    def of(cls, faces: IntArray) -> _Subfaces:
+        """The faces themselves, uncut, all in slab 0."""
+        polygons = [[int(v) for v in row if v >= 0] for row in faces]
+        return cls(polygons, list(range(len(faces))), [0] * len(faces))
+
+
+def _cut_by_plane(
+    subfaces: _Subfaces, corners: _Corners, origin: FloatArray, normal: FloatArray, slab: int, tolerance: float
+) -> None:
+    """Split the polygons the plane crosses; the parts ahead of it, and polygons wholly ahead, go to ``slab``."""
+    signed = corners.signed_distances(origin, normal)
+    smallest, largest = _distance_ranges(signed, subfaces.polygons)
+    for index in np.flatnonzero(smallest >= -tolerance):  # entirely ahead (or on): beyond this plane
+        subfaces.slabs[index] = slab
+    for index in np.flatnonzero((smallest < -tolerance) & (largest > tolerance)):
+        polygon = subfaces.polygons[index]
+        behind, ahead = _split_polygon(polygon, signed[polygon], corners, tolerance)
+        subfaces.polygons[index] = behind
+        subfaces.polygons.append(ahead)
+        subfaces.parents.append(subfaces.parents[index])
+        subfaces.slabs.append(slab)
+
+
+def _distance_ranges(signed: FloatArray, polygons: list[list[int]]) -> tuple[FloatArray, FloatArray]:
+    """Smallest and largest signed distance (n_polygons,) of each polygon's corners, m."""
+    lengths = np.fromiter((len(p) for p in polygons), dtype=np.int64, count=len(polygons))
+    offsets = np.concatenate([[0], np.cumsum(lengths)[:-1]])
+    distance_flat = signed[np.concatenate(polygons)]
+    return np.minimum.reduceat(distance_flat, offsets), np.maximum.reduceat(distance_flat, offsets)
+
+
+def _split_polygon(
+    polygon: list[int], distance: FloatArray, corners: _Corners, tolerance: float
+) -> tuple[list[int], list[int]]:
+    """The parts of a polygon behind and ahead of a plane, given its corners' signed distances (m).
+
+    Corners within ``tolerance`` of the plane belong to both parts; an edge that crosses it gets a new
+    corner, shared by both.
+    """
+    behind: list[int] = []
+    ahead: list[int] = []
+    for i, corner in enumerate(polygon):
+        following = polygon[(i + 1) % len(polygon)]
+        d0, d1 = distance[i], distance[(i + 1) % len(polygon)]
+        if d0 <= tolerance:
+            behind.append(corner)
+        if d0 >= -tolerance:
+            ahead.append(corner)
+        if (d0 < -tolerance and d1 > tolerance) or (d0 > tolerance and d1 < -tolerance):
+            new = corners.on_edge(corner, following, float(d0 / (d0 - d1)))
+            behind.append(new)
+            ahead.append(new)
+    return behind, ahead
+
+
+def _padded(polygons: list[list[int]]) -> IntArray:
+    """The polygons as an (n_polygons, max_corners) array padded with -1."""
     width = max(len(p) for p in polygons)
     padded = np.full((len(polygons), width), -1, dtype=np.int64)
     for i, polygon in enumerate(polygons):
         padded[i, : len(polygon)] = polygon
-    return FaceSubdivision(matrix, padded, np.asarray(parents, dtype=np.int64), np.asarray(slabs, dtype=np.int64))
+    return padded
