@@ -22,7 +22,6 @@ case and its settings (`foilfsi.runs`). The bend-twist ratio of a sweep of runs 
 from __future__ import annotations
 
 import dataclasses
-import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -40,6 +39,7 @@ from coupling.interfaces import (
 from coupling.loop import CouplingResult, IterationRecord, couple
 from coupling.settings import CouplingSettings
 from foiltools.errors import InputError
+from foiltools.timing import Timer
 from hydrofoil.case import Case
 from hydrofoil.flow import FlowCondition
 
@@ -239,31 +239,28 @@ def run_fsi(
     condition = fluid.condition
     if condition.speed <= 0.0:
         raise InputError("--speed", f"expected a flow speed > 0 m/s for a coupled run, got {condition.speed}")
-    start = time.perf_counter()
-    times: dict[str, float] = {}
+    timer = Timer()
     adapter = structure.with_weight_and_buoyancy(condition, case.water)
     station_y = case.station_y
     span = case.foil.span
 
-    clock = time.perf_counter()
-    reference_state = adapter.solve(loads_at_rest(fluid))
-    reference_station = adapter.station_motion(reference_state, station_y)
-    reference_tip = adapter.station_motion(reference_state, span)
-    times["reference"] = time.perf_counter() - clock
+    with timer("reference"):
+        reference_state = adapter.solve(loads_at_rest(fluid))
+        reference_station = adapter.station_motion(reference_state, station_y)
+        reference_tip = adapter.station_motion(reference_state, span)
 
     archimede_cl = None
     if archimede:
-        clock = time.perf_counter()
-        shape = adapter.displaced(reference_state, fluid.reference_vertices)
-        archimede_cl = float(fluid.solve(shape).lift_coefficient)
-        times["archimede"] = time.perf_counter() - clock
+        with timer("archimede"):
+            shape = adapter.displaced(reference_state, fluid.reference_vertices)
+            archimede_cl = float(fluid.solve(shape).lift_coefficient)
 
     result: CouplingResult = couple(adapter, fluid, settings, on_iteration=on_iteration)
-    times.update({f"coupling_{key}": value for key, value in result.time_s.items()})
     station = adapter.station_motion(result.state, station_y)
     tip = adapter.station_motion(result.state, span)
     force_flow = condition.vectors_to_flow_frame(result.loads.total_force[None, :])[0]
-    times["total"] = time.perf_counter() - start
+    times = {**timer.times, **{f"coupling_{key}": value for key, value in result.time_s.items()}}
+    times["total"] = timer.total
     return FsiResult(
         model=structure.kind,
         condition=condition,

@@ -15,7 +15,6 @@ nose-up positive.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,6 +27,7 @@ from coupling.interfaces import HydrofoilStructure, StructuralModelKind
 from fem3d.settings import MeshLevel
 from foilfsi.fields import ModelFields, Spanwise, SurfaceState
 from foilfsi.setup import CaseSetup
+from foiltools.timing import Timer
 from hydrofoil.case import Case
 from hydrofoil.loads import LoadCase, LoadKind
 
@@ -225,16 +225,16 @@ class BeamFamily:
 
         del level  # the beam has no mesh levels
         analysis = sections if sections is not None else analysed_sections(setup)
-        start = time.perf_counter()
-        model = beam_from_case(
-            setup.case,
-            setup.beam,
-            setup.section_mesh,
-            sections=analysis.per_element,
-            end_compliance=analysis.end_compliance,
-        )
-        times = {"section": analysis.section_time, "clamp": analysis.clamp_time, "build": time.perf_counter() - start}
-        return Built(model, times)
+        timer = Timer()
+        with timer("build"):
+            model = beam_from_case(
+                setup.case,
+                setup.beam,
+                setup.section_mesh,
+                sections=analysis.per_element,
+                end_compliance=analysis.end_compliance,
+            )
+        return Built(model, {"section": analysis.section_time, "clamp": analysis.clamp_time, **timer.times})
 
     def structure_result(
         self, setup: CaseSetup, built: Built, load: LoadCase, *, vtu: str | Path | None = None, bend_twist: bool = False
@@ -245,10 +245,10 @@ class BeamFamily:
         from beam1d.bend_twist import bend_twist_ratio
 
         case, model = setup.case, built.model
-        start = time.perf_counter()
-        loads = named_loads(model, case, load)
-        solution = solve(model, loads, setup.beam)
-        solve_time = time.perf_counter() - start
+        timer = Timer()
+        with timer("solve"):
+            loads = named_loads(model, case, load)
+            solution = solve(model, loads, setup.beam)
         tracked = mid_chord_points(case, np.array([case.station_y, case.foil.span]))
         station = station_motion(solution, case.station_y, tracked[0])
         tip = tip_motion(solution, tracked[1])
@@ -267,9 +267,9 @@ class BeamFamily:
             f"K45 x {details['k45_scale']:g}",
         ]
         if bend_twist:
-            clock = time.perf_counter()
-            ratio = bend_twist_ratio(model, case, forces=BEND_TWIST_FORCES_N, settings=setup.beam)
-            times["bend_twist"] = time.perf_counter() - clock
+            with timer("bend_twist"):
+                ratio = bend_twist_ratio(model, case, forces=BEND_TWIST_FORCES_N, settings=setup.beam)
+            times["bend_twist"] = timer.times["bend_twist"]
             details["bend_twist_ratio_deg_per_m"] = ratio.ratio_deg_per_m
             details["bend_twist"] = {
                 "method": ratio.method,
@@ -289,7 +289,7 @@ class BeamFamily:
             write_vtu(solution, vtu, foil_surface_grid(case, SURFACE_SECTIONS, SURFACE_POINTS_PER_SIDE))
             details["vtu"] = str(vtu)
         details["notes"] = notes
-        times.update(solve=solve_time, total=float(times.get("build", 0.0)) + solve_time)
+        times.update(solve=timer.times["solve"], total=float(built.time_s["build"]) + timer.times["solve"])
         result = StructureResult(
             kind=self.kind,
             load=load,
@@ -384,18 +384,19 @@ def analysed_sections(setup: CaseSetup) -> SectionAnalysis:
     from beam1d.settings import BeamClamp
 
     case, count = setup.case, setup.beam.n_elements
-    start = time.perf_counter()
+    timer = Timer()
     if case.foil.is_prismatic:
         stations = np.array([0.0])
     else:
         y = np.linspace(0.0, case.foil.span, count + 1)
         stations = 0.5 * (y[:-1] + y[1:])
-    analysed = [analyze(section_from_case(case, float(s)), setup.section_mesh) for s in stations]
-    section_time = time.perf_counter() - start
+    with timer("section"):
+        analysed = [analyze(section_from_case(case, float(s)), setup.section_mesh) for s in stations]
     restraint = None
-    if setup.beam.clamp is not BeamClamp.FREE_WARPING:
-        restraint = case_end_compliance(case, setup.section_mesh)
-    clamp_time = time.perf_counter() - start - section_time
+    with timer("clamp"):
+        if setup.beam.clamp is not BeamClamp.FREE_WARPING:
+            restraint = case_end_compliance(case, setup.section_mesh)
+    section_time, clamp_time = timer.times["section"], timer.times["clamp"]
     per_element = tuple(analysed * count if case.foil.is_prismatic else analysed)
     return SectionAnalysis(per_element, tuple(stations.tolist()), restraint, section_time, clamp_time)
 
@@ -416,10 +417,11 @@ class FoilFamily:
         from fem3d import build_foil_model
 
         del sections  # the 3D model has no section stage
-        start = time.perf_counter()
-        model = build_foil_model(setup.case, settings=setup.fem3d, level=level)
+        timer = Timer()
+        with timer("build"):
+            model = build_foil_model(setup.case, settings=setup.fem3d, level=level)
         times = {key: float(model.times[key]) for key in ("mesh", "assemble", "factorize") if key in model.times}
-        times["build"] = time.perf_counter() - start
+        times["build"] = timer.times["build"]
         return Built(model, times)
 
     def structure_result(
@@ -431,13 +433,14 @@ class FoilFamily:
 
         del bend_twist  # the beam's load family; the 3D model reports its sections only
         model = built.model
-        start = time.perf_counter()
-        response = model.solve(model.load_vector(load))
-        solve_time = time.perf_counter() - start
+        timer = Timer()
+        with timer("solve"):
+            response = model.solve(model.load_vector(load))
         if vtu is not None:
             write_vtu(vtu, model, response)
         station, tip = model.station_motion(response), model.tip_motion(response)
-        times = {**built.time_s, "solve": solve_time, "total": float(built.time_s.get("build", 0.0)) + solve_time}
+        solve_time = timer.times["solve"]
+        times = {**built.time_s, "solve": solve_time, "total": float(built.time_s["build"]) + solve_time}
         details: dict[str, Any] = {
             "mesh": {
                 "level": model.mesh.level.value if model.mesh.level is not None else None,
