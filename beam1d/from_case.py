@@ -35,7 +35,7 @@ def scaled_bend_twist(model: BeamModel, factor: float) -> BeamModel:
     """A copy with K45 = K54 (torsion / vertical bending, about the reference line) times ``factor``.
 
     The seed paper §4.3 multiplies K45 by 0.74 to match the measured bend-twist ratio. The factor is
-    relative to the model's current K45: ``info["k45_scale"]`` accumulates it (a model built with
+    relative to the model's current K45: ``k45_scale`` accumulates it (a model built with
     ``k45_scale = a`` and rescaled by ``b / a`` carries ``b``).
     """
     if not (np.isfinite(factor) and factor >= 0.0):
@@ -43,8 +43,7 @@ def scaled_bend_twist(model: BeamModel, factor: float) -> BeamModel:
     stiffness = model.stiffness.copy()
     stiffness[:, 3, 4] *= factor
     stiffness[:, 4, 3] *= factor
-    info = {**model.info, "k45_scale": float(model.info.get("k45_scale", 1.0)) * factor}
-    return replace(model, stiffness=stiffness, info=info)
+    return replace(model, stiffness=stiffness, k45_scale=model.k45_scale * factor)
 
 
 def _element_count(settings: BeamSettings, n_elements: int | None) -> int:
@@ -244,13 +243,13 @@ def beam_from_case(
         frames=frames,
         end_compliance=clamp.end_compliance,
         saint_venant_kinematics=settings.clamp is BeamClamp.RESTRAINED_WARPING_SAINT_VENANT,
+        k45_scale=factor,
         info={
             "case": case.name,
             "n_elements": count,
             "section_time_s": analysed.time_s,
             "section_analyses": analysed.analyses,
             "shear_center_m": centers[0].tolist(),
-            "k45_scale": factor,
             "k45_uncorrected": float(analysed.properties[0].stiffness_about(centers[0])[3, 4]),
             "clamp": settings.clamp.value,
             "clamp_time_s": clamp.time_s,

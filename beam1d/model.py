@@ -79,8 +79,11 @@ class BeamModel:
         reference point (`SectionProperties.strain_map`), nonzero in the shear-force columns. The
         reported section motion integrates the strains (S + correction) R, the kinematics in which the
         end compliance is defined; the equilibrium uses S alone. Zero without an end compliance.
+    k45_scale
+        The bend-twist correction of the torsion/vertical-bending coupling K45 the stiffness carries
+        (seed paper §4.3: 0.74; 1: none).
     info
-        Provenance recorded into outputs (section analysis, K45 correction, timings).
+        Provenance recorded into outputs (section analysis, clamp, timings).
     """
 
     nodes: FloatArray
@@ -93,6 +96,7 @@ class BeamModel:
     buoyancy_centers: FloatArray
     root_compliance: FloatArray = field(default_factory=lambda: np.zeros((6, 6)))
     strain_corrections: FloatArray | None = None
+    k45_scale: float = 1.0
     info: dict = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
@@ -252,6 +256,7 @@ def beam_model(
     frames: ArrayLike | None = None,
     end_compliance: EndCompliance | None = None,
     saint_venant_kinematics: bool = False,
+    k45_scale: float = 1.0,
     info: dict | None = None,
 ) -> BeamModel:
     """A beam from its reference line and explicit section properties.
@@ -276,7 +281,9 @@ def beam_model(
         none: beam theory's clamp.
     saint_venant_kinematics
         With an end compliance: report the section motion in the kinematics of the sections' strain
-        maps (``strain_corrections``, `hydrofoil.BeamClamp.RESTRAINED_WARPING_SAINT_VENANT`).
+        maps (``strain_corrections``, `beam1d.settings.BeamClamp.RESTRAINED_WARPING_SAINT_VENANT`).
+    k45_scale
+        The bend-twist correction the sections' K45 already carries (recorded; 1: none).
     info
         Provenance to record.
     """
@@ -309,6 +316,7 @@ def beam_model(
             if end_compliance is not None and saint_venant_kinematics
             else None
         ),
+        k45_scale=float(k45_scale),
         info=dict(info or {}),
     )
 

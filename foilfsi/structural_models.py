@@ -258,8 +258,8 @@ class BeamFamily:
             "n_elements": int(model.n_elements),
             "kinematics": solution.kinematics.value,
             "newton_iterations": sum(1 for record in solution.history if record.get("increment_norm", 0.0) > 0.0),
-            "k45_scale": float(model.info.get("k45_scale", setup.beam.k45_scale)),
-            "shear_center_m": model.info.get("shear_center_m"),
+            "k45_scale": model.k45_scale,
+            "shear_center_m": model.reference_points[0].tolist(),  # the reference line at the root element
             "tracked_point": "mid-chord on the chord line",
         }
         notes = [

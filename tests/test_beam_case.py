@@ -166,7 +166,7 @@ def test_scaled_bend_twist_equals_building_with_the_factor(case, section, end_co
     np.testing.assert_allclose(
         rescaled.stiffness, built.stiffness, rtol=0, atol=64 * EPS * np.abs(built.stiffness).max()
     )
-    assert rescaled.info["k45_scale"] == pytest.approx(0.74)
+    assert rescaled.k45_scale == pytest.approx(0.74)
     linear = BeamSettings(nonlinear=False)
     lower = bend_twist_ratio(built, case, settings=linear).ratio_deg_per_m
     full_model = beam_from_case(case, sections=section, end_compliance=end_compliance)

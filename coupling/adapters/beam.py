@@ -103,7 +103,7 @@ class BeamStructure:
         Parameters
         ----------
         model
-            The beam (its K45 correction, ``info["k45_scale"]``, is recorded).
+            The beam (its K45 correction, ``k45_scale``, is recorded).
         fluid
             A fluid model with ``reference_vertices``, ``faces`` and ``reference_centers`` (foil frame).
         settings
@@ -128,7 +128,7 @@ class BeamStructure:
             description["n_subfaces"] = forces.subdivision.n_subfaces  # type: ignore[attr-defined]
         description.update(
             n_beam_elements=model.n_elements,
-            k45_scale=float(model.info.get("k45_scale", settings.k45_scale)),
+            k45_scale=model.k45_scale,
             nonlinear=settings.nonlinear,
             cut_panels=coupling.cut_panels,
         )
