@@ -24,7 +24,7 @@ __all__ = [
     "ResolutionWarning",
     "TrailingEdge",
     "check_wave_resolution",
-    "foil_mesh",
+    "foil_panel_mesh",
     "free_surface_grid",
     "spanwise_stations",
     "sphere_mesh",
@@ -341,7 +341,7 @@ def spanwise_stations(span: float, n_panels: int, tip_clustering: float) -> Floa
     return span * blended
 
 
-def foil_mesh(
+def foil_panel_mesh(
     case,
     condition=None,
     *,

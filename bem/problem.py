@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from bem.meshes import FreeSurfaceGrid, PanelMesh, foil_mesh, free_surface_grid, wake_mesh
+from bem.meshes import FreeSurfaceGrid, PanelMesh, foil_panel_mesh, free_surface_grid, wake_mesh
 from bem.settings import BemSettings, FreeSurfaceModel, FreeSurfaceSettings
 from foiltools.errors import InputError
 from hydrofoil.flow import FlowCondition, Water
@@ -175,7 +175,7 @@ def problem_from_case(
     """
     model = settings.free_surface if free_surface is None else free_surface
     condition = default_condition(case) if condition is None else condition
-    body = foil_mesh(case, condition, settings=settings)
+    body = foil_panel_mesh(case, condition, settings=settings)
     warn_waves = warn and model is FreeSurfaceModel.NEUMANN_KELVIN
     grid = (
         free_surface_grid(case, condition, body, settings=free_surface_settings, warn=warn_waves)

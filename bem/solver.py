@@ -881,7 +881,7 @@ def estimate_flow_problem(
     """Panels, unknowns and peak memory of a `FlowSolver` on the case's meshes, estimated before meshing.
 
     The unknowns are the foil's doublets (``chordwise_panels`` x ``spanwise_panels`` side panels and
-    two caps of ``chordwise_panels / 2``, `bem.meshes.foil_mesh`) and the free-surface sources
+    two caps of ``chordwise_panels / 2``, `bem.meshes.foil_panel_mesh`) and the free-surface sources
     (``streamwise_panels`` x ``spanwise_panels`` of ``[mesh.free_surface]`` for the models with panels);
     the wake is not an unknown. The solver holds N x N dense arrays: the matrix (float64) and, while
     LAPACK factorises it, its LU: a float32 copy and the Fortran-ordered float32 copy ``getrf`` works

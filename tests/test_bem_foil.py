@@ -16,7 +16,7 @@ import math
 import numpy as np
 import pytest
 
-from bem import FlowSolver, foil_mesh, problem_from_case
+from bem import FlowSolver, foil_panel_mesh, problem_from_case
 from bem.results import induced_drag, kutta_joukowski_force
 from bem.settings import BemSettings, FreeSurfaceModel, KuttaCondition
 from hydrofoil import FlowCondition, load_case
@@ -100,7 +100,7 @@ def test_trefftz_induced_drag_of_an_elliptic_loading(case):
 
     The piecewise-linear Trefftz sheet converges at second order (0.6 % at 24 strips, 0.01 % at 96).
     """
-    mesh = foil_mesh(case, chordwise_panels=8)
+    mesh = foil_panel_mesh(case, chordwise_panels=8)
     trace = mesh.vertices[mesh.trailing_edge.vertices]
     span = trace[-1, 1] - trace[0, 1]
     middle = 0.5 * (trace[1:, 1] + trace[:-1, 1])

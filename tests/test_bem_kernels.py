@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bem import PanelGeometry, PanelMesh, foil_mesh, free_surface_grid, sphere_mesh, surface_gradient
+from bem import PanelGeometry, PanelMesh, foil_panel_mesh, free_surface_grid, sphere_mesh, surface_gradient
 from bem import kernels as reference
 from bem.settings import FreeSurfaceSettings
 from hydrofoil import FlowCondition, load_case
@@ -109,7 +109,7 @@ def test_velocity_kernels_are_gradients_of_the_potential_kernels():
     """u . grad S and u . grad D against central differences (h = 1e-6), near and far: the truncation
     (h / d)^2 (d ~ 0.1 m to the nearest panels) and the cancellation eps |phi| / (h |grad phi|) are about
     1e-10 each (measured 3e-10), so 1e-7 relative leaves a margin of 300."""
-    mesh = foil_mesh(load_case(), chordwise_panels=12, spanwise_panels=3)
+    mesh = foil_panel_mesh(load_case(), chordwise_panels=12, spanwise_panels=3)
     geometry = PanelGeometry.from_mesh(mesh)
     rng = np.random.default_rng(3)
     points = mesh.centres[::5] + np.array([0.05, 0.2, 0.3])
@@ -130,7 +130,7 @@ def test_multipole_far_field_accuracy_at_three_diameters():
 
     The expansion error is O((d/R)^4): measured 1.5e-4 and 5e-4 for the foil's panels (kernels.py).
     """
-    mesh = foil_mesh(load_case(), chordwise_panels=20, spanwise_panels=6)
+    mesh = foil_panel_mesh(load_case(), chordwise_panels=20, spanwise_panels=6)
     geometry = PanelGeometry.from_mesh(mesh)
     rng = np.random.default_rng(7)
     panels = rng.choice(mesh.n_panels, 60, replace=False)
@@ -155,7 +155,7 @@ def test_numba_kernels_equal_the_numpy_reference():
     numba_kernels = pytest.importorskip("bem.kernels_numba")
     case = load_case()
     condition = FlowCondition(0.8, 4.0, 0.25)
-    mesh = foil_mesh(case, condition, chordwise_panels=16, spanwise_panels=4)
+    mesh = foil_panel_mesh(case, condition, chordwise_panels=16, spanwise_panels=4)
     geometry = PanelGeometry.from_mesh(mesh)
     grid = free_surface_grid(case, condition, mesh, warn=False)
     points = np.vstack([mesh.centres, grid.mesh.centres[::37]])
@@ -210,7 +210,7 @@ def test_kernels_write_into_blocks_of_a_larger_matrix():
     numba_kernels = pytest.importorskip("bem.kernels_numba")
     case = load_case()
     condition = FlowCondition(0.8, 4.0, 0.25)
-    mesh = foil_mesh(case, condition, chordwise_panels=16, spanwise_panels=4)
+    mesh = foil_panel_mesh(case, condition, chordwise_panels=16, spanwise_panels=4)
     geometry = PanelGeometry.from_mesh(mesh)
     grid = free_surface_grid(case, condition, mesh, warn=False)
     points = np.vstack([mesh.centres, grid.mesh.centres[::29]])
@@ -242,7 +242,7 @@ def test_fused_free_surface_rows_equal_the_reference_composition():
     case = load_case()
     for depth in (0.06, 0.25):  # shallow (near-field pairs on the free surface) and deeper
         condition = FlowCondition(0.8, 4.0, depth)
-        mesh = foil_mesh(case, condition, chordwise_panels=16, spanwise_panels=4)
+        mesh = foil_panel_mesh(case, condition, chordwise_panels=16, spanwise_panels=4)
         geometry = PanelGeometry.from_mesh(mesh)
         surface = FreeSurfaceSettings(streamwise_panels=24, spanwise_panels=6)
         grid = free_surface_grid(case, condition, mesh, settings=surface, warn=False)
@@ -311,7 +311,7 @@ def test_surface_gradient_is_exact_for_linear_fields_on_the_foil():
     centres, 16 eps |phi| / spacing (3.5e-12; measured 2e-14); without it the nose panels err by the
     lean of the difference direction.
     """
-    mesh = foil_mesh(load_case(), chordwise_panels=40, spanwise_panels=6)
+    mesh = foil_panel_mesh(load_case(), chordwise_panels=40, spanwise_panels=6)
     gradient = surface_gradient(mesh)
     field = np.array([0.7, -0.2, 0.4])
     normals = mesh.normals

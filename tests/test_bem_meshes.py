@@ -18,7 +18,7 @@ from bem import (
     FlowSolver,
     PanelMesh,
     ResolutionWarning,
-    foil_mesh,
+    foil_panel_mesh,
     free_surface_grid,
     problem_from_case,
     spanwise_stations,
@@ -37,7 +37,7 @@ def case():
 
 def test_foil_mesh_is_closed_with_a_sharp_trailing_edge(case):
     """100 x 24 side panels + 2 caps of 50: closed, outward, volume of the foil, shared TE vertices."""
-    mesh = foil_mesh(case)
+    mesh = foil_panel_mesh(case)
     assert mesh.n_panels == 100 * 24 + 2 * 50
     assert mesh.closed
     # Volume: the panels inscribe the section (chords of a convex contour), so slightly less.
@@ -58,7 +58,7 @@ def test_foil_mesh_is_closed_with_a_sharp_trailing_edge(case):
 
 def test_foil_mesh_chordwise_cosine_and_spanwise_tip_refinement(case):
     """Chordwise panels cluster at both edges; spanwise strips are narrower at both free ends."""
-    mesh = foil_mesh(case)
+    mesh = foil_panel_mesh(case)
     section = mesh.vertices[:100]
     lengths = np.linalg.norm(np.roll(section, -1, axis=0) - section, axis=1)
     assert lengths[0] < 0.1 * lengths[25] and lengths[49] < 0.25 * lengths[25]  # TE and LE panels
@@ -70,7 +70,7 @@ def test_foil_mesh_chordwise_cosine_and_spanwise_tip_refinement(case):
 def test_flow_frame_mesh_has_angle_and_depth(case):
     """In the flow frame the mid-chord axis sits at z = -h and the leading edge is raised by alpha."""
     condition = FlowCondition(speed=0.8, alpha_deg=4.0, depth=0.5)
-    mesh = foil_mesh(case, condition, chordwise_panels=20, spanwise_panels=4)
+    mesh = foil_panel_mesh(case, condition, chordwise_panels=20, spanwise_panels=4)
     leading = mesh.vertices[10]  # the leading-edge vertex of the root section (index n_side)
     trailing = mesh.vertices[0]
     assert 0.5 * (leading[2] + trailing[2]) == pytest.approx(-0.5, abs=16 * EPS)  # a rotation and a shift
@@ -78,7 +78,7 @@ def test_flow_frame_mesh_has_angle_and_depth(case):
 
 
 def test_deformed_mesh_keeps_the_topology(case):
-    mesh = foil_mesh(case, chordwise_panels=20, spanwise_panels=4)
+    mesh = foil_panel_mesh(case, chordwise_panels=20, spanwise_panels=4)
     moved = mesh.deformed(mesh.vertices + np.array([0.0, 0.0, 0.01]) * mesh.vertices[:, 1:2])
     assert np.array_equal(moved.quads, mesh.quads)
     assert moved.trailing_edge is mesh.trailing_edge
@@ -87,7 +87,7 @@ def test_deformed_mesh_keeps_the_topology(case):
 
 
 def test_wake_strips_start_at_the_trailing_edge_with_upward_normals(case):
-    mesh = foil_mesh(case, FlowCondition(0.8, 4.0, 0.5), chordwise_panels=20, spanwise_panels=4)
+    mesh = foil_panel_mesh(case, FlowCondition(0.8, 4.0, 0.5), chordwise_panels=20, spanwise_panels=4)
     wake = wake_mesh(mesh, length=5.0, panels=3)
     assert wake.n_panels == 12
     assert np.array_equal(wake.vertices[:5], mesh.vertices[mesh.trailing_edge.vertices])
@@ -129,7 +129,7 @@ def test_bad_panels_are_named():
 
 
 def test_closed_surface_with_inward_normals_is_rejected(case):
-    mesh = foil_mesh(case, chordwise_panels=12, spanwise_panels=3)
+    mesh = foil_panel_mesh(case, chordwise_panels=12, spanwise_panels=3)
     with pytest.raises(InputError, match="normals point inward"):
         PanelMesh(mesh.vertices, mesh.quads[:, ::-1])
 
