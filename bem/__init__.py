@@ -2,9 +2,10 @@
 
 Layers (as capytaine): `bem.meshes` (panel meshes: foil, wake, free-surface grid, test bodies) ->
 `bem.problem` (`FlowProblem`: inputs only) -> `bem.kernels` / `bem.kernels_numba` (influence of
-source and doublet quadrilaterals) -> `bem.solver` (`FlowSolver`: assembly, LU, Kutta condition,
-re-solves after deformation) -> `bem.results` (`FlowResult`: pressures, forces, elevation) and
-`bem.export` (VTU).
+source and doublet quadrilaterals) -> `bem.assembly` (the system's rows and columns), `bem.kutta`
+(the Kutta condition) and `bem.krylov` (LU, flexible GMRES) -> `bem.solver` (`FlowSolver`: the cache
+and the orchestration of cold solves and re-solves after deformation) -> `bem.results` (`FlowResult`:
+pressures, forces, elevation) and `bem.export` (VTU).
 
 Typical use::
 

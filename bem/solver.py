@@ -1,25 +1,19 @@
-"""The Morino panel solver: assembly, factorisation, Kutta condition and re-solves after deformation.
+"""The Morino panel solver: the orchestration of assembly, factorisation, Kutta condition and re-solves.
 
-Formulation (Morino and Kuo 1974; Katz and Plotkin 2001 §13; docs/formulations.md). The perturbation potential
-is represented by source (sigma = dphi/dn = -U0 . n) and doublet (mu = phi) panels on the body, doublet
-panels on the wake and, with the Neumann-Kelvin model, Rankine source panels on z = 0. Unknowns are mu
-on the body and the free-surface source densities. Equations:
+Formulation (Morino and Kuo 1974; Katz and Plotkin 2001 §13; docs/formulations.md). The perturbation
+potential is represented by source (sigma = dphi/dn = -U0 . n) and doublet (mu = phi) panels on the
+body, doublet panels on the wake and, with the Neumann-Kelvin model, Rankine source panels on z = 0.
+Unknowns are mu on the body and the free-surface source densities. The modules, as capytaine splits
+its `BEMSolver` from its `MatrixEngine`:
 
-* body collocation points (internal Dirichlet, phi_inside = 0)::
-
-      sum_j (D_ij / 4pi - delta_ij / 2) mu_j + sum_w D_iw mu_w / 4pi - sum_l S_il sigma_l / 4pi
-          = sum_j S_ij sigma_j / 4pi
-
-* free-surface collocation points, (U0 . grad)^2 phi + g dphi/dz = 0 divided by g, with phi_xx from the
-  upstream four-point operator of `FreeSurfaceGrid.upstream_second_derivative` applied to the potential
-  rows, and dphi/dz from the velocity kernels (a panel's own source gives dphi/dz = -sigma / 2);
-* trailing edge: mu_w = mu_upper - mu_lower + delta_k. The linear Morino condition has delta = 0; the
-  pressure-equality correction finds delta (one unknown per strip) by Newton iterations on
-  Cp_upper = Cp_lower, using x(delta) = x_0 + X delta with X = -A^-1 W (one solve with many right-hand
-  sides, so the iterations need no further factorisation).
-
-The free-surface limits are solved by images instead of panels: the kernels are evaluated at the
-mirrored collocation points and added (rigid lid, dphi/dz = 0) or subtracted (phi = 0).
+* `bem.assembly`: the equations' rows and columns (body block, wake columns, free-surface rows and the
+  constant free-surface block), written in place into the matrix this solver holds;
+* `bem.kutta`: the Kutta condition mu_w = mu_upper - mu_lower + delta_k: the linear Morino jump
+  (delta = 0) and the pressure-equality correction (Newton iterations on Cp_upper = Cp_lower using
+  x(delta) = x_0 + X delta with X = -A^-1 W: one solve with many right-hand sides, so the iterations
+  need no further factorisation);
+* `bem.krylov`: the LU factorisation and its refinement, and flexible GMRES with the stale LU (and the
+  Schur complement of the linearised Kutta rows) as preconditioner.
 
 Re-solves. `FlowSolver` holds the assembled matrix, its LU factorisation, the constant free-surface
 block and the Kutta sensitivities. `FlowSolver.solve` with new body vertices rebuilds only the rows and
@@ -35,28 +29,57 @@ does not converge within the settings' limit the matrix is factorised afresh. Re
 
 from __future__ import annotations
 
-import functools
-import math
 import time
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from bem.gradient import SurfaceGradient, surface_gradient
+from bem.assembly import (
+    Assembly,
+    FreeSurfaceBlock,
+    FreeSurfaceInfluence,
+    FreeSurfacePotential,
+    Kernels,
+    body_block,
+    close_body_block,
+    free_surface_body_rows,
+    free_surface_influence,
+    free_surface_source_columns,
+    free_surface_terms,
+    free_surface_wake_rows,
+    image_sign,
+    kernel_functions,
+    source_strengths,
+    wake_columns,
+)
+from bem.gradient import surface_gradient
 from bem.kernels import PanelGeometry
-from bem.meshes import FreeSurfaceGrid, PanelMesh, wake_mesh
+from bem.krylov import (
+    BorderedSystem,
+    KrylovSolution,
+    LuFactorisation,
+    factorise,
+    flexible_gmres,
+    refined_solve,
+)
+from bem.kutta import (
+    KuttaRows,
+    KuttaSolution,
+    WakeUpdate,
+    impose_morino_jump,
+    pressure_jump,
+    pressure_jump_at,
+    quasi_newton_kutta,
+    solve_pressure_kutta,
+    trailing_edge_velocities,
+    wake_doublets,
+)
+from bem.meshes import PanelMesh, wake_mesh
 from bem.problem import FlowProblem, check_below_free_surface
 from bem.results import FlowResult, SolveInfo, assemble_result
-from bem.settings import (
-    BemSettings,
-    FactorisationPrecision,
-    FreeSurfaceModel,
-    FreeSurfaceSettings,
-    KernelBackend,
-    KuttaCondition,
-)
-from foiltools.errors import ConvergenceError, InputError
+from bem.settings import BemSettings, FreeSurfaceModel, FreeSurfaceSettings, KuttaCondition
+from foiltools.errors import InputError
 from foiltools.machine import SizeEstimate
 
 __all__ = [
@@ -70,145 +93,6 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
-FOUR_PI = 4.0 * math.pi
-_REFINEMENT_STEPS = 12
-_GMRES_RESTART = 8
-
-
-def kernel_functions(backend: KernelBackend):
-    """(potential_influence, velocity_influence) of a backend (numba is imported here, lazily)."""
-    if backend is KernelBackend.NUMBA:
-        from bem import kernels_numba as module
-    else:
-        from bem import kernels as module
-    return module.potential_influence, module.velocity_influence
-
-
-@dataclass(frozen=True)
-class FreeSurfaceInfluence:
-    """The free-surface panels' influence on themselves: depends on the grid only, computed once.
-
-    Share it between problems on the same grid (a depth or speed sweep) via ``FlowSolver(...,
-    free_surface_influence=...)``.
-
-    Attributes
-    ----------
-    grid
-        The free-surface grid.
-    source_potential : (k, k)
-        S of every free-surface panel at every free-surface collocation point (line-consistent far field).
-    second_derivative
-        The upstream operator D (CSR, k x k).
-    far_field_factor
-        Far-field setting used.
-    offset_table : (2 nx - 1, 2 ny - 1), optional
-        On a uniform grid, S of a panel at the collocation point offset by (i, j) panels:
-        ``source_potential[k, l] = offset_table[ix_k - ix_l + nx - 1, iy_k - iy_l + ny - 1]`` with panel
-        k = iy_k nx + ix_k. `source_product` then multiplies by FFT convolution instead of the dense
-        matrix. None on other grids.
-    """
-
-    grid: FreeSurfaceGrid
-    source_potential: FloatArray
-    second_derivative: object
-    far_field_factor: float
-    offset_table: FloatArray | None = None
-
-    @functools.cached_property
-    def stencil(self) -> tuple[FloatArray, NDArray[np.int64]]:
-        """(weights, sources) of the grid's `FreeSurfaceGrid.upstream_stencil`, computed once."""
-        return self.grid.upstream_stencil()
-
-    @functools.cached_property
-    def _spectrum(self) -> tuple[tuple[int, int], NDArray[np.complex128]]:
-        import scipy.fft
-
-        nx, ny = self.grid.shape
-        shape = (scipy.fft.next_fast_len(3 * ny - 2, real=True), scipy.fft.next_fast_len(3 * nx - 2, real=True))
-        return shape, scipy.fft.rfft2(self.offset_table.T, s=shape)
-
-    def source_product(self, values: FloatArray) -> FloatArray:
-        """S @ values for values (k,) or (k, m): a 2D convolution by FFT on a uniform grid.
-
-        The sum over l of offset_table[ix_k - ix_l + nx - 1, iy_k - iy_l + ny - 1] values_l is the
-        linear convolution of the values on the (ny, nx) grid with the table, evaluated by real FFTs
-        zero-padded to at least 3 n - 2 points in each direction (no wrap-around). It agrees with the
-        dense product to round-off (about 1e-15 relative) at a small fraction of its memory traffic.
-        """
-        if self.offset_table is None:
-            return self.source_potential @ values
-        import scipy.fft
-
-        nx, ny = self.grid.shape
-        shape, spectrum = self._spectrum
-        grid_values = np.asarray(values, dtype=np.float64).reshape(ny, nx, -1)
-        transformed = scipy.fft.rfft2(grid_values, s=shape, axes=(0, 1))
-        transformed *= spectrum[:, :, None]
-        full = scipy.fft.irfft2(transformed, s=shape, axes=(0, 1))
-        return np.ascontiguousarray(full[ny - 1 : 2 * ny - 1, nx - 1 : 2 * nx - 1]).reshape(np.shape(values))
-
-    def add_second_derivative(self, values: FloatArray, scale: float, out: FloatArray, backend: KernelBackend) -> None:
-        """out += scale * D @ values (values and out (k, m) C-contiguous); compiled for the numba backend."""
-        if backend is KernelBackend.NUMBA:
-            from bem.kernels_numba import add_upstream_difference
-
-            weights, sources = self.stencil
-            add_upstream_difference(values, weights, sources, scale, out)
-        else:
-            out += scale * (self.second_derivative @ values)
-
-
-def free_surface_influence(
-    grid: FreeSurfaceGrid, backend: KernelBackend, far_field_factor: float
-) -> FreeSurfaceInfluence:
-    """Compute the `FreeSurfaceInfluence` of a grid.
-
-    On a uniform grid the influence of panel l at the centre of panel k depends only on their index
-    offsets (the far-field test too, since it uses the distance across the x lines): one row of
-    (2 nx - 1) (2 ny - 1) offsets is evaluated and the (k, k) matrix gathered from it.
-    """
-    potential, _ = kernel_functions(backend)
-    mesh = grid.mesh
-    nx, ny = grid.shape
-    dx, dy = np.diff(grid.x_edges), np.diff(grid.y_edges)
-    uniform = np.allclose(dx, dx[0], rtol=1e-12) and np.allclose(dy, dy[0], rtol=1e-12)
-    geometry = PanelGeometry.from_mesh(mesh)
-    if uniform and mesh.n_panels > 64:
-        reference = geometry.subset(np.array([0]))
-        offset_x = np.arange(-(nx - 1), nx) * dx[0]
-        offset_y = np.arange(-(ny - 1), ny) * dy[0]
-        gx, gy = np.meshgrid(offset_x, offset_y, indexing="ij")
-        points = np.column_stack([gx.reshape(-1), gy.reshape(-1), np.zeros(gx.size)]) + reference.centres[0]
-        axes = np.tile([1.0, 0.0, 0.0], (len(points), 1))
-        table, _ = potential(points, reference, doublet=False, line_axes=axes, far_field_factor=far_field_factor)
-        table = table.reshape(2 * nx - 1, 2 * ny - 1)
-        blocks = np.empty((ny, nx, ny, nx))
-        for row_offset in range(-(ny - 1), ny):
-            # Toeplitz block: entry (i_k, i_l) = table[i_k - i_l + nx - 1, row_offset + ny - 1].
-            block = np.lib.stride_tricks.sliding_window_view(table[:, row_offset + ny - 1], nx)[:, ::-1]
-            for row in range(max(0, row_offset), min(ny, ny + row_offset)):
-                blocks[row, :, row - row_offset, :] = block
-        source = blocks.reshape(nx * ny, nx * ny)
-        table.flags.writeable = False
-    else:
-        table = None
-        axes = np.tile([1.0, 0.0, 0.0], (mesh.n_panels, 1))
-        source, _ = potential(mesh.centres, geometry, doublet=False, line_axes=axes, far_field_factor=far_field_factor)
-    source.flags.writeable = False
-    return FreeSurfaceInfluence(grid, source, grid.upstream_second_derivative(), far_field_factor, table)
-
-
-@dataclass
-class _Assembly:
-    body: PanelMesh
-    wake: PanelMesh | None
-    gradient: SurfaceGradient
-    rhs: FloatArray
-    wake_columns: FloatArray  # (N, m)
-    # potential at the free-surface points = fs_body @ mu + fs_sigma @ sigma + fs_wake @ mu_w + fs_known
-    fs_body: FloatArray | None = None
-    fs_wake: FloatArray | None = None
-    fs_known: FloatArray | None = None
 
 
 @dataclass
@@ -219,12 +103,48 @@ class _State:
     jacobian: FloatArray  # d(Cp_u - Cp_l)/d delta, (m, m)
 
 
-def _strip_sum(columns: FloatArray, strip: NDArray[np.int64], n_strips: int) -> FloatArray:
-    """Sum the columns of the wake panels of each strip: (rows, n_wake) -> (rows, n_strips)."""
-    out = np.zeros((columns.shape[0], n_strips))
-    for k in range(n_strips):
-        out[:, k] = columns[:, strip == k].sum(axis=1)
-    return out
+@dataclass(frozen=True)
+class _Solved:
+    """What a cold or a warm solve hands to `FlowSolver._finish`.
+
+    Attributes
+    ----------
+    assembly
+        The system solved.
+    solution : (N,)
+        Body doublets, then free-surface sources.
+    delta : (m,)
+        Kutta corrections of the wake strips.
+    factorised
+        True when this solve factorised the matrix.
+    kutta_iterations, kutta_history
+        Kutta iterations and the max trailing-edge pressure jump along them.
+    gmres_iterations
+        Krylov iterations (0 for a direct solve).
+    """
+
+    assembly: Assembly
+    solution: FloatArray
+    delta: FloatArray
+    factorised: bool
+    kutta_iterations: int
+    kutta_history: tuple[float, ...]
+    gmres_iterations: int
+
+
+def _check_influence(problem: FlowProblem, influence: FreeSurfaceInfluence) -> None:
+    """Refuse a precomputed free-surface influence of another grid or far-field setting."""
+    grid = problem.free_surface_grid
+    if grid is None or not (
+        np.array_equal(grid.x_edges, influence.grid.x_edges) and np.array_equal(grid.y_edges, influence.grid.y_edges)
+    ):
+        raise InputError("free_surface_influence", "was computed for a different free-surface grid")
+    if influence.far_field_factor != problem.settings.far_field_factor:
+        raise InputError(
+            "free_surface_influence",
+            f"was computed with far_field_factor {influence.far_field_factor:g}, the problem "
+            f"uses {problem.settings.far_field_factor:g}",
+        )
 
 
 class FlowSolver:
@@ -247,32 +167,21 @@ class FlowSolver:
     def __init__(self, problem: FlowProblem, *, free_surface_influence: FreeSurfaceInfluence | None = None) -> None:
         self.problem = problem
         self.settings = problem.settings
-        self._potential, self._velocity = kernel_functions(self.settings.kernels)
-        self._influence = free_surface_influence
+        self._kernels = Kernels.of(self.settings.kernels, self.settings.far_field_factor)
         if free_surface_influence is not None:
-            grid = problem.free_surface_grid
-            if grid is None or not (
-                np.array_equal(grid.x_edges, free_surface_influence.grid.x_edges)
-                and np.array_equal(grid.y_edges, free_surface_influence.grid.y_edges)
-            ):
-                raise InputError("free_surface_influence", "was computed for a different free-surface grid")
-            if free_surface_influence.far_field_factor != self.settings.far_field_factor:
-                raise InputError(
-                    "free_surface_influence",
-                    f"was computed with far_field_factor {free_surface_influence.far_field_factor:g}, the problem "
-                    f"uses {self.settings.far_field_factor:g}",
-                )
+            _check_influence(problem, free_surface_influence)
+        self._influence = free_surface_influence
         self._matrix: FloatArray | None = None
-        self._factorisation = None
+        self._factorisation: LuFactorisation | None = None
         self._state: _State | None = None
-        self._free_surface_filled = False
         self._free_surface_geometry: PanelGeometry | None = None
         self._free_surface_body: FloatArray | None = None  # (n_fs, n_body) buffer of every assembly
-        # (speed, vertical, potential) terms of the free-surface rows once their constant block is filled
-        # on a uniform grid: the iterative solves then apply that block by FFT (`_product`).
-        self._free_surface_terms: tuple[float, float, float] | None = None
-        # (W, upper, lower) when the matrix holds the body columns without the wake (`_assemble`).
-        self._wake_update: tuple[FloatArray, NDArray[np.int64], NDArray[np.int64]] | None = None
+        self._free_surface_filled = False
+        # The constant free-surface block once it is filled on a uniform grid: the iterative solves then
+        # apply it by FFT (`_product`).
+        self._free_surface_block: FreeSurfaceBlock | None = None
+        # The wake columns when the matrix holds the body columns without them (`_assemble`).
+        self._wake_update: WakeUpdate | None = None
 
     # --- public ---------------------------------------------------------------------------------
 
@@ -297,10 +206,6 @@ class FlowSolver:
     # --- assembly -------------------------------------------------------------------------------
 
     @property
-    def _n_body(self) -> int:
-        return self.problem.body.n_panels
-
-    @property
     def _n_free_surface(self) -> int:
         grid = self.problem.free_surface_grid
         return 0 if grid is None else grid.mesh.n_panels
@@ -312,7 +217,7 @@ class FlowSolver:
             )
         return self._influence
 
-    def _assemble(self, body: PanelMesh, *, wake_in_matrix: bool = True) -> _Assembly:
+    def _assemble(self, body: PanelMesh, *, wake_in_matrix: bool = True) -> Assembly:
         """Fill the body rows and columns of the matrix (allocating it on the first call).
 
         The wake enters as mu_w = mu_upper - mu_lower: its columns W are added to the trailing-edge
@@ -320,556 +225,241 @@ class FlowSolver:
         re-solves), kept aside and applied by `_product` as the rank-m update W (x_upper - x_lower),
         which spares a scattered update of 2 m full matrix columns.
         """
-        problem, settings = self.problem, self.settings
-        far = settings.far_field_factor
-        potential = self._potential
-        n_body, n_fs = body.n_panels, self._n_free_surface
-        size = n_body + n_fs
+        problem, kernels = self.problem, self._kernels
+        n_body = body.n_panels
+        size = n_body + self._n_free_surface
         if self._matrix is None:
             self._matrix = np.empty((size, size))
-        matrix = self._matrix
-        speed = problem.condition.speed
-        source_strength = -body.normals @ np.array([speed, 0.0, 0.0])
+        source_strength = source_strengths(body, problem.condition.speed)
         geometry = PanelGeometry.from_mesh(body)
         gradient = surface_gradient(body)  # before the kernels: sparse work while BLAS threads still spin
-        points = body.centres
-        model = problem.free_surface
-        image = {FreeSurfaceModel.RIGID_LID: 1.0, FreeSurfaceModel.ZERO_POTENTIAL: -1.0}.get(model, 0.0)
-        mirrored = points * np.array([1.0, 1.0, -1.0])
-        diagonal = np.diag_indices(n_body)
-
-        # Body rows, body columns: doublets in the matrix (written in place), sources only through the
-        # right-hand side.
-        doublet = matrix[:n_body, :n_body]
-        known, _ = potential(
-            points,
-            geometry,
-            far_field_factor=far,
-            source_weights=source_strength,
-            scale=1.0 / FOUR_PI,
-            out_doublet=doublet,
-        )
-        doublet_image = None
-        if image:
-            known_image, doublet_image = potential(
-                mirrored, geometry, far_field_factor=far, source_weights=source_strength, scale=image / FOUR_PI
-            )
-            known += known_image
+        image = image_sign(problem.free_surface)
+        doublet = self._matrix[:n_body, :n_body]
         rhs = np.zeros(size)
-        rhs[:n_body] = known
-
-        wake = None
+        rhs[:n_body], doublet_image = body_block(kernels, body, geometry, source_strength, image, out=doublet)
         trailing = body.trailing_edge
         n_strips = 0 if trailing is None else trailing.n_strips
-        wake_columns = np.zeros((size, n_strips))
-        if trailing is not None:
-            wake = wake_mesh(body, problem.wake_length, settings.wake_panels)
-            wake_geometry = PanelGeometry.from_mesh(wake)
-            strip = np.arange(wake.n_panels) % n_strips
-            _, wake_doublet = potential(points, wake_geometry, source=False, far_field_factor=far, scale=1.0 / FOUR_PI)
-            if image:
-                _, wake_image = potential(
-                    mirrored, wake_geometry, source=False, far_field_factor=far, scale=image / FOUR_PI
-                )
-                wake_doublet += wake_image
-            wake_columns[:n_body] = _strip_sum(wake_doublet, strip, n_strips)
-
-        assembly = _Assembly(body, wake, gradient, rhs, wake_columns)
-        if model.has_panels:
-            self._assemble_free_surface(body, geometry, source_strength, wake, assembly)
-
+        wake = None if trailing is None else wake_mesh(body, problem.wake_length, self.settings.wake_panels)
+        columns = np.zeros((size, n_strips))
+        if wake is not None:
+            columns[:n_body] = wake_columns(kernels, body.centres, wake, n_strips, image)
+        free_surface = None
+        if problem.free_surface.has_panels:
+            free_surface = self._assemble_free_surface(body, geometry, source_strength, wake, rhs, columns)
         # The diagonal of the body block after all the compiled kernels: its row sums call BLAS, whose
         # worker threads keep spinning for a while after a call and would slow a kernel that follows.
-        if body.closed:
-            # Gauss identity: the doublet solid angles of a closed surface sum to -2 pi at a point on it.
-            # Imposing it through the diagonal removes the leak of slightly warped panels (whose
-            # centroids lie off their two triangles) and the far-field error of the row sum.
-            doublet[diagonal] = 0.0
-            doublet[diagonal] = -0.5 - doublet @ np.ones(n_body)  # row sums (BLAS, in place)
-        if doublet_image is not None:
-            doublet += doublet_image
-            del doublet_image
-        doublet[diagonal] -= 0.5
-
+        close_body_block(doublet, body.closed, doublet_image)
+        del doublet_image
         self._wake_update = None
-        if n_strips:
-            upper, lower = trailing.upper_panels, trailing.lower_panels
-            if wake_in_matrix:
-                matrix[:, upper] += wake_columns
-                matrix[:, lower] -= wake_columns
-            else:
-                self._wake_update = (wake_columns, upper, lower)
-        return assembly
+        if n_strips and wake_in_matrix:
+            impose_morino_jump(self._matrix, columns, trailing)
+        elif n_strips:
+            self._wake_update = WakeUpdate(columns, trailing.upper_panels, trailing.lower_panels)
+        return Assembly(body, wake, gradient, rhs, columns, free_surface)
 
-    def _assemble_free_surface(self, body, geometry, source_strength, wake, assembly: _Assembly) -> None:
-        problem, settings = self.problem, self.settings
-        far = settings.far_field_factor
-        potential, velocity = self._potential, self._velocity
-        influence = self._free_surface()
-        grid = influence.grid
-        operator = influence.second_derivative
-        matrix = self._matrix
-        n_body, n_fs = body.n_panels, grid.mesh.n_panels
-        speed, gravity = problem.condition.speed, problem.water.gravity
-        # Row = speed_term * D phi + vertical_term * dphi/dz + potential_term * phi (NK: the condition / g).
-        speed_term, vertical_term, potential_term = {
-            FreeSurfaceModel.NEUMANN_KELVIN: (speed**2 / gravity, 1.0, 0.0),
-            FreeSurfaceModel.RIGID_LID_PANELS: (0.0, 1.0, 0.0),
-            FreeSurfaceModel.ZERO_POTENTIAL_PANELS: (0.0, 0.0, 1.0 / float(np.mean(np.diff(grid.x_edges)))),
-        }[problem.free_surface]
-        fs_points = grid.mesh.centres
-        axes = np.tile([1.0, 0.0, 0.0], (n_fs, 1))
-        up = np.tile([0.0, 0.0, 1.0], (n_fs, 1))
+    def _assemble_free_surface(
+        self,
+        body: PanelMesh,
+        geometry: PanelGeometry,
+        source_strength: FloatArray,
+        wake: PanelMesh | None,
+        rhs: FloatArray,
+        columns: FloatArray,
+    ) -> FreeSurfacePotential:
+        """Fill the free-surface panels' rows and columns (their constant block once), rhs and wake rows.
+
+        ``rhs`` (N,) and ``columns`` (N, m), the wake columns, receive their free-surface rows.
+        """
+        problem, kernels, influence = self.problem, self._kernels, self._free_surface()
+        matrix, n_body = self._matrix, body.n_panels
+        terms = free_surface_terms(problem.free_surface, problem.condition.speed, problem.water.gravity, influence.grid)
         if self._free_surface_geometry is None:
-            self._free_surface_geometry = PanelGeometry.from_mesh(grid.mesh)
-        fs_geometry = self._free_surface_geometry
-
-        # Body rows: the free-surface sources' potential at the body points (written in place).
-        potential(
-            body.centres,
-            fs_geometry,
-            doublet=False,
-            far_field_factor=far,
-            scale=-1.0 / FOUR_PI,
-            out_source=matrix[:n_body, n_body:],
-        )
-
-        # Free-surface rows, body columns: potential (line-consistent far field for the differences)
-        # and vertical velocity of the body doublets; the body sources enter the right-hand side. The
-        # potential block is kept (post-processing needs it) in a buffer re-used by every assembly.
+            self._free_surface_geometry = PanelGeometry.from_mesh(influence.grid.mesh)
+        free_surface_source_columns(kernels, body.centres, self._free_surface_geometry, out=matrix[:n_body, n_body:])
         if self._free_surface_body is None:
-            self._free_surface_body = np.empty((n_fs, n_body))
-        body_doublet = self._free_surface_body
-        rows = matrix[n_body:, :n_body]
-        options = {"far_field_factor": far, "source_weights": source_strength, "scale": 1.0 / FOUR_PI}
-        if settings.kernels is KernelBackend.NUMBA:  # the three steps below in one compiled pass
-            from bem.kernels_numba import free_surface_rows
-
-            known_potential, known_vertical = free_surface_rows(
-                fs_points,
-                axes,
-                up,
-                geometry,
-                influence.stencil,
-                (speed_term, vertical_term, potential_term),
-                out_potential=body_doublet,
-                out_rows=rows,
-                **options,
-            )
-        else:
-            known_potential, _ = potential(fs_points, geometry, line_axes=axes, out_doublet=body_doublet, **options)
-            known_vertical, _ = velocity(fs_points, up, geometry, out_doublet=rows, **options)
-            if vertical_term != 1.0:
-                rows *= vertical_term
-            if speed_term:
-                influence.add_second_derivative(body_doublet, speed_term, rows, settings.kernels)
-            if potential_term:
-                rows += potential_term * body_doublet
-        known_potential = -known_potential
-        known_vertical = -known_vertical
-        assembly.rhs[n_body:] = -(
-            speed_term * (operator @ known_potential)
-            + vertical_term * known_vertical
-            + potential_term * known_potential
+            self._free_surface_body = np.empty((influence.grid.mesh.n_panels, n_body))
+        rhs[n_body:], known = free_surface_body_rows(
+            kernels, influence, terms, geometry, source_strength, self._free_surface_body, matrix[n_body:, :n_body]
         )
-        assembly.fs_body = body_doublet
-        assembly.fs_known = known_potential
-
+        wake_potential = None
         if wake is not None:
-            n_strips = body.trailing_edge.n_strips
-            strip = np.arange(wake.n_panels) % n_strips
-            wake_geometry = PanelGeometry.from_mesh(wake)
-            _, wake_doublet = potential(
-                fs_points, wake_geometry, source=False, line_axes=axes, far_field_factor=far, scale=1.0 / FOUR_PI
+            columns[n_body:], wake_potential = free_surface_wake_rows(
+                kernels, influence, terms, wake, body.trailing_edge.n_strips
             )
-            _, wake_vertical = velocity(
-                fs_points, up, wake_geometry, source=False, far_field_factor=far, scale=1.0 / FOUR_PI
-            )
-            wake_potential = _strip_sum(wake_doublet, strip, n_strips)
-            wake_rows = (
-                speed_term * (operator @ wake_potential)
-                + vertical_term * _strip_sum(wake_vertical, strip, n_strips)
-                + potential_term * wake_potential
-            )
-            assembly.wake_columns[n_body:] = wake_rows
-            assembly.fs_wake = wake_potential
-
-        # Free-surface rows, free-surface columns: constant for the problem, filled once.
         if not self._free_surface_filled:
-            block = matrix[n_body:, n_body:]
-            sigma = influence.source_potential  # phi of a unit source = -S / 4 pi
-            if speed_term:
-                scratch = np.zeros((n_fs, n_fs))
-                influence.add_second_derivative(sigma, -speed_term / FOUR_PI, scratch, settings.kernels)
-                block[...] = scratch
-                del scratch
-            else:
-                block[...] = 0.0
-            if potential_term:
-                block -= (potential_term / FOUR_PI) * sigma
-            block[np.diag_indices(n_fs)] -= 0.5 * vertical_term
+            block = FreeSurfaceBlock(influence, terms)
+            block.fill(matrix[n_body:, n_body:], kernels.backend)
             self._free_surface_filled = True
             if influence.offset_table is not None:
-                self._free_surface_terms = (speed_term, vertical_term, potential_term)
+                self._free_surface_block = block
+        return FreeSurfacePotential(self._free_surface_body, known, wake_potential)
 
     # --- linear algebra ---------------------------------------------------------------------------
-
-    def _factorise(self) -> None:
-        import scipy.linalg
-
-        if self.settings.precision is FactorisationPrecision.FLOAT32:
-            self._factorisation = scipy.linalg.lu_factor(
-                self._matrix.astype(np.float32), overwrite_a=True, check_finite=False
-            )
-        else:
-            self._factorisation = scipy.linalg.lu_factor(self._matrix, check_finite=False)
-
-    def _apply_factorisation(self, right: FloatArray) -> FloatArray:
-        import scipy.linalg
-
-        lu, pivots = self._factorisation
-        return scipy.linalg.lu_solve((lu, pivots), right.astype(lu.dtype, copy=False), check_finite=False).astype(
-            np.float64
-        )
-
-    def _direct_solve(self, right: FloatArray) -> FloatArray:
-        """Solve with the current factorisation of the current matrix, refined to float64 accuracy."""
-        solution = self._apply_factorisation(right)
-        scale = np.maximum(np.linalg.norm(right, axis=0), 1e-300)
-        tolerance = 1e-12 if self.settings.precision is FactorisationPrecision.FLOAT64 else 1e-11
-        for _ in range(_REFINEMENT_STEPS):
-            residual = right - self._matrix @ solution
-            if np.all(np.linalg.norm(residual, axis=0) <= tolerance * scale):
-                return solution
-            solution += self._apply_factorisation(residual)
-        residual = right - self._matrix @ solution
-        relative = float(np.max(np.linalg.norm(residual, axis=0) / scale))
-        if relative > 1e-6:
-            raise ConvergenceError(
-                f"iterative refinement of the LU solve stalled at a relative residual {relative:.3g}",
-                [{"relative_residual": relative}],
-            )
-        return solution
 
     def _product(self, vector: FloatArray) -> FloatArray:
         """A @ vector (N,), reading the matrix blocks in place.
 
-        On a uniform free-surface grid the constant free-surface block (U0^2/g D + d/dz) S / 4 pi is
-        applied as D and an FFT convolution with S (`FreeSurfaceInfluence.source_product`): the same
-        matrix to round-off, without reading its 37 % of the dense entries at every iteration.
+        On a uniform free-surface grid the constant free-surface block is applied by FFT
+        (`FreeSurfaceBlock.add_product`); the wake columns kept out of the matrix as a rank-m update.
         """
-        result = self._matrix_product(vector)
-        if self._wake_update is not None:
-            columns, upper, lower = self._wake_update
-            result += columns @ (vector[upper] - vector[lower])
-        return result
-
-    def _matrix_product(self, vector: FloatArray) -> FloatArray:
         matrix = self._matrix
-        if self._free_surface_terms is None:
-            return matrix @ vector
-        speed_term, vertical_term, potential_term = self._free_surface_terms
-        influence = self._free_surface()
-        n_body = self._n_body
-        free_part = vector[n_body:]
-        result = np.empty_like(vector)
-        result[:n_body] = matrix[:n_body] @ vector  # body rows: contiguous
-        free_rows = result[n_body:]
-        free_rows[...] = matrix[n_body:, :n_body] @ vector[:n_body]
-        potential = influence.source_product(free_part)  # S sigma; phi = -S sigma / 4 pi
-        if speed_term:
-            free_rows -= (speed_term / FOUR_PI) * (influence.second_derivative @ potential)
-        if potential_term:
-            free_rows -= (potential_term / FOUR_PI) * potential
-        free_rows -= (0.5 * vertical_term) * free_part
+        if self._free_surface_block is None:
+            result = matrix @ vector
+        else:
+            n_body = self.problem.body.n_panels
+            result = np.empty_like(vector)
+            result[:n_body] = matrix[:n_body] @ vector  # body rows: contiguous
+            free_rows = result[n_body:]
+            free_rows[...] = matrix[n_body:, :n_body] @ vector[:n_body]
+            self._free_surface_block.add_product(vector[n_body:], free_rows)
+        if self._wake_update is not None:
+            result += self._wake_update.product(vector)
         return result
 
-    def _gmres(self, right: FloatArray, start: FloatArray) -> tuple[FloatArray, int, bool]:
-        """Solve A x = right by `_flexible_gmres` with the cached factorisation as preconditioner.
+    def _gmres(self, right: FloatArray, start: FloatArray) -> KrylovSolution:
+        """Solve A x = right by `flexible_gmres` with the cached factorisation as preconditioner.
 
-        Stops when ||right - A x|| <= ``gmres_tolerance`` ||right||. Returns the solution, the number
-        of iterations and whether it converged within ``gmres_max_iterations``.
+        Stops when ||right - A x|| <= ``gmres_tolerance`` ||right|| or after ``gmres_max_iterations``.
         """
         target = self.settings.gmres_tolerance * float(np.linalg.norm(right))
-        return _flexible_gmres(
-            self._product, self._apply_factorisation, right, start, target, self.settings.gmres_max_iterations
+        return flexible_gmres(
+            self._product, self._factorisation.solve, right, start, target, self.settings.gmres_max_iterations
         )
 
-    def _coupled_solve(self, assembly: _Assembly, solution: FloatArray, delta: FloatArray):
+    def _coupled_solve(
+        self, assembly: Assembly, solution: FloatArray, delta: FloatArray
+    ) -> tuple[KrylovSolution, FloatArray, FloatArray]:
         """The system and the pressure-Kutta condition, linearised at the previous solution, by one GMRES.
 
         Unknowns (x, delta): A x + W delta = b and J_x (x - x0) = -jump(x0), where x0 is the previous
         solution on the new geometry and J_x the derivative of Cp_upper - Cp_lower at the trailing edge
-        with respect to the doublets there (through the surface gradient). Preconditioner: the stale
+        with respect to the doublets there (`KuttaRows`). Preconditioner (`BorderedSystem`): the stale
         factorisation with the exact Schur complement of these rows, J_x X = d jump / d delta (X = the
-        stale sensitivities of the cold solve): y = M^-1 r_1, delta = (J_x X)^-1 (r_2 - J_x y),
-        x = y + X delta. With it the Kutta rows of the preconditioned operator are identity rows, so the
-        coupled solve takes the iterations of the plain one and leaves only the (second-order)
-        linearisation error to the quasi-Newton steps of `_warm`, which then need no new Krylov
-        iterations for a small deformation.
+        stale sensitivities of the cold solve). With it the Kutta rows of the preconditioned operator
+        are identity rows, so the coupled solve takes the iterations of the plain one and leaves only
+        the (second-order) linearisation error to the quasi-Newton steps of `_warm`, which then need no
+        new Krylov iterations for a small deformation.
 
-        Returns x, delta, iterations, converged and J_x X (m, m).
+        Returns the solution of x (with its iterations and convergence), delta and J_x X (m, m).
         """
-        import scipy.linalg
-
         sensitivity = self._state.sensitivity
         size, n_strips = len(solution), len(delta)
-        body = assembly.body
-        n_body = body.n_panels
-        trailing = body.trailing_edge
-        terms = self._trailing_edge_terms(assembly, solution, sensitivity)
-        jump, jacobian = self._pressure_jump(terms, np.zeros(n_strips))
-        (velocity_upper, _), (velocity_lower, _) = terms  # trailing-edge velocities at x0 (m, 3)
-        rows_upper = assembly.gradient.rows(trailing.upper_panels)
-        rows_lower = assembly.gradient.rows(trailing.lower_panels)
-        factor = 2.0 / self.problem.condition.speed**2
-
-        def kutta_rows(vector: FloatArray) -> FloatArray:  # J_x vector
-            body_part = vector[:n_body]
-            change_upper = (rows_upper @ body_part).reshape(-1, 3)
-            change_lower = (rows_lower @ body_part).reshape(-1, 3)
-            return factor * (
-                np.einsum("ij,ij->i", velocity_lower, change_lower)
-                - np.einsum("ij,ij->i", velocity_upper, change_upper)
-            )
-
-        schur = scipy.linalg.lu_factor(jacobian)
-        wake = assembly.wake_columns
-
-        def product(vector: FloatArray) -> FloatArray:
-            result = np.empty(size + n_strips)
-            result[:size] = self._product(vector[:size]) + wake @ vector[size:]
-            result[size:] = kutta_rows(vector)
-            return result
-
-        def preconditioner(residual: FloatArray) -> FloatArray:
-            result = np.empty(size + n_strips)
-            inner = self._apply_factorisation(residual[:size])
-            correction = scipy.linalg.lu_solve(schur, residual[size:] - kutta_rows(inner))
-            result[:size] = inner + sensitivity @ correction
-            result[size:] = correction
-            return result
-
+        body, speed = assembly.body, self.problem.condition.speed
+        velocities = trailing_edge_velocities(body, assembly.gradient, speed, solution, sensitivity)
+        jump, jacobian = pressure_jump(velocities, np.zeros(n_strips), speed)
+        kutta_rows = KuttaRows.at(velocities, assembly.gradient, body.trailing_edge, speed)
+        system = BorderedSystem.with_schur_complement(
+            self._product, self._factorisation.solve, assembly.wake_columns, kutta_rows, sensitivity, jacobian
+        )
         right = np.concatenate([assembly.rhs, kutta_rows(solution) - jump])
-        target = self.settings.gmres_tolerance * float(np.linalg.norm(assembly.rhs - wake @ delta))
-        combined, iterations, converged = _flexible_gmres(
-            product,
-            preconditioner,
+        target = self.settings.gmres_tolerance * float(np.linalg.norm(assembly.rhs - assembly.wake_columns @ delta))
+        combined = flexible_gmres(
+            system.apply,
+            system.precondition,
             right,
             np.concatenate([solution, delta]),
             target,
             self.settings.gmres_max_iterations,
         )
-        return combined[:size], combined[size:], iterations, converged, jacobian
-
-    # --- Kutta condition ------------------------------------------------------------------------
-
-    def _trailing_edge_terms(self, assembly: _Assembly, solution: FloatArray, sensitivity: FloatArray):
-        """Velocities at the upper/lower TE panels as a + B delta: a (m, 3), B (m, 3, m) for each side."""
-        body = assembly.body
-        trailing = body.trailing_edge
-        n_body = body.n_panels
-        free_stream = np.array([self.problem.condition.speed, 0.0, 0.0])
-        terms = []
-        for panels in (trailing.upper_panels, trailing.lower_panels):
-            normals = body.normals[panels]
-            base = free_stream[None, :] - (normals @ free_stream)[:, None] * normals
-            rows = assembly.gradient.rows(panels)
-            normal_derivative = -(normals @ free_stream)
-            offset = base + (rows @ solution[:n_body]).reshape(-1, 3)
-            offset += assembly.gradient.normal_rows(panels) * normal_derivative[:, None]
-            slope = (rows @ sensitivity[:n_body]).reshape(len(panels), 3, -1)
-            terms.append((offset, slope))
-        return terms
-
-    def _pressure_jump(self, terms, delta: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Cp_upper - Cp_lower (m,) at delta and its Jacobian (m, m)."""
-        speed2 = self.problem.condition.speed**2
-        (offset_u, slope_u), (offset_l, slope_l) = terms
-        velocity_u = offset_u + slope_u @ delta
-        velocity_l = offset_l + slope_l @ delta
-        jump = (np.einsum("ij,ij->i", velocity_l, velocity_l) - np.einsum("ij,ij->i", velocity_u, velocity_u)) / speed2
-        jacobian = (
-            2.0 * (np.einsum("ij,ijk->ik", velocity_l, slope_l) - np.einsum("ij,ijk->ik", velocity_u, slope_u)) / speed2
-        )
-        return jump, jacobian
-
-    def _pressure_kutta(self, assembly: _Assembly, base: FloatArray, sensitivity: FloatArray, delta: FloatArray):
-        """Newton iterations on delta with x = base + sensitivity (delta - delta0); exact Jacobian."""
-        settings = self.settings
-        terms = self._trailing_edge_terms(assembly, base, sensitivity)
-        start = delta.copy()
-        history = []
-        jump, jacobian = self._pressure_jump(terms, delta - start)
-        history.append(float(np.max(np.abs(jump))))
-        iterations = 0
-        while settings.kutta is KuttaCondition.PRESSURE and history[-1] > settings.kutta_tolerance:
-            if iterations >= settings.kutta_max_iterations:
-                raise ConvergenceError(
-                    f"pressure Kutta condition: max |Cp_upper - Cp_lower| = {history[-1]:.3g} after {iterations} "
-                    f"iterations (tolerance {settings.kutta_tolerance:g})",
-                    [{"iteration": i, "max_pressure_jump": value} for i, value in enumerate(history)],
-                )
-            delta = delta - np.linalg.solve(jacobian, jump)
-            iterations += 1
-            jump, jacobian = self._pressure_jump(terms, delta - start)
-            history.append(float(np.max(np.abs(jump))))
-        return delta, jacobian, iterations, history
+        first = KrylovSolution(combined.solution[:size], combined.iterations, combined.converged)
+        return first, combined.solution[size:], jacobian
 
     # --- solves ---------------------------------------------------------------------------------
 
     def _cold(self, body: PanelMesh) -> FlowResult:
+        """Assemble, factorise, solve for the right-hand side and the wake columns, then the Kutta condition."""
+        settings, speed = self.settings, self.problem.condition.speed
         times: dict[str, float] = {}
         start = time.perf_counter()
         assembly = self._assemble(body)
         times["assembly"] = time.perf_counter() - start
         mark = time.perf_counter()
-        self._factorise()
+        self._factorisation = factorise(self._matrix, settings.precision)
         times["factorisation"] = time.perf_counter() - mark
         mark = time.perf_counter()
         n_strips = assembly.wake_columns.shape[1]
         right = np.column_stack([assembly.rhs, -assembly.wake_columns])
-        combined = self._direct_solve(right)
+        combined = refined_solve(self._matrix, self._factorisation, right, settings.precision)
         base, sensitivity = combined[:, 0], combined[:, 1:]
         times["solve"] = time.perf_counter() - mark
         mark = time.perf_counter()
-        delta = np.zeros(n_strips)
-        iterations, history = 0, []
-        jacobian = np.zeros((n_strips, n_strips))
+        kutta = KuttaSolution(np.zeros(n_strips), np.zeros((n_strips, n_strips)), 0, ())
         if n_strips:
-            delta, jacobian, iterations, history = self._pressure_kutta(assembly, base, sensitivity, delta)
-        solution = base + sensitivity @ delta
+            velocities = trailing_edge_velocities(body, assembly.gradient, speed, base, sensitivity)
+            kutta = solve_pressure_kutta(velocities, kutta.delta, speed, settings)
+        solution = base + sensitivity @ kutta.delta
         times["kutta"] = time.perf_counter() - mark
-        self._state = _State(solution, delta, sensitivity, jacobian)
-        return self._finish(assembly, solution, delta, times, start, True, iterations, history, 0)
+        self._state = _State(solution, kutta.delta, sensitivity, kutta.jacobian)
+        solved = _Solved(assembly, solution, kutta.delta, True, kutta.iterations, kutta.history, 0)
+        return self._finish(solved, times, start)
 
     def _warm(self, body: PanelMesh) -> FlowResult:
-        settings = self.settings
-        state = self._state
+        """Re-assemble the body's rows and columns and solve by GMRES with the stale LU (then Kutta steps)."""
+        settings, state, speed = self.settings, self._state, self.problem.condition.speed
         times: dict[str, float] = {}
         start = time.perf_counter()
         assembly = self._assemble(body, wake_in_matrix=False)
         times["assembly"] = time.perf_counter() - start
         times["factorisation"] = 0.0
         mark = time.perf_counter()
-        delta = state.delta.copy()
-        solution = state.solution.copy()
-        n_strips = len(delta)
-        kutta_iterations, history = 0, []
-        kutta_time = 0.0
+        n_strips = len(state.delta)
         if n_strips and settings.kutta is KuttaCondition.PRESSURE:
-            solution, delta, gmres_iterations, converged, jacobian = self._coupled_solve(assembly, solution, delta)
+            first, delta, jacobian = self._coupled_solve(assembly, state.solution.copy(), state.delta.copy())
         else:
-            jacobian = state.jacobian
-            solution, gmres_iterations, converged = self._gmres(assembly.rhs - assembly.wake_columns @ delta, solution)
-        while converged and n_strips:
-            tick = time.perf_counter()
-            terms = self._trailing_edge_terms(assembly, solution, np.zeros((len(solution), n_strips)))
-            jump, _ = self._pressure_jump(terms, np.zeros(n_strips))
-            history.append(float(np.max(np.abs(jump))))
-            kutta_time += time.perf_counter() - tick
-            if settings.kutta is KuttaCondition.LINEAR or history[-1] <= settings.kutta_tolerance:
-                break
-            if kutta_iterations >= settings.kutta_max_iterations:
-                raise ConvergenceError(
-                    f"pressure Kutta condition (re-solve): max |Cp_upper - Cp_lower| = {history[-1]:.3g} after "
-                    f"{kutta_iterations} iterations (tolerance {settings.kutta_tolerance:g})",
-                    [{"iteration": i, "max_pressure_jump": value} for i, value in enumerate(history)],
-                )
-            step = -np.linalg.solve(jacobian, jump)  # stale sensitivities: quasi-Newton
-            delta = delta + step
-            solution = solution + state.sensitivity @ step  # predictor for GMRES
-            kutta_iterations += 1
-            solution, count, converged = self._gmres(assembly.rhs - assembly.wake_columns @ delta, solution)
-            gmres_iterations += count
+            delta, jacobian = state.delta.copy(), state.jacobian
+            first = self._gmres(assembly.rhs - assembly.wake_columns @ delta, state.solution.copy())
+        solution, kutta_iterations, history, gmres_iterations = first.solution, 0, (), first.iterations
+        converged, kutta_time = first.converged, 0.0
+        if n_strips:
+            kutta = quasi_newton_kutta(
+                lambda x: pressure_jump_at(body, assembly.gradient, speed, x),
+                lambda corrections, guess: self._gmres(assembly.rhs - assembly.wake_columns @ corrections, guess),
+                jacobian,
+                state.sensitivity,
+                first,
+                delta,
+                settings,
+            )
+            solution, delta, kutta_iterations, history = kutta.solution, kutta.delta, kutta.iterations, kutta.history
+            gmres_iterations += kutta.gmres_iterations
+            converged, kutta_time = kutta.converged, kutta.time_s
         if not converged:  # the stale factorisation no longer helps: factorise afresh
             return self._cold(body)
         times["solve"] = time.perf_counter() - mark - kutta_time
         times["kutta"] = kutta_time
         self._state = _State(solution, delta, state.sensitivity, state.jacobian)
-        return self._finish(assembly, solution, delta, times, start, False, kutta_iterations, history, gmres_iterations)
+        solved = _Solved(assembly, solution, delta, False, kutta_iterations, history, gmres_iterations)
+        return self._finish(solved, times, start)
 
-    def _finish(self, assembly, solution, delta, times, start, factorised, iterations, history, gmres_iterations):
+    def _finish(self, solved: _Solved, times: dict[str, float], start: float) -> FlowResult:
+        """The `FlowResult` of a solution; ``times`` (the phases so far, s) and ``start`` (perf_counter)."""
         mark = time.perf_counter()
+        assembly = solved.assembly
         body = assembly.body
         n_body = body.n_panels
-        doublet = solution[:n_body]
+        doublet = solved.solution[:n_body]
         trailing = body.trailing_edge
-        if trailing is not None:
-            wake_doublet = doublet[trailing.upper_panels] - doublet[trailing.lower_panels] + delta
-        else:
-            wake_doublet = np.zeros(0)
-        sigma = solution[n_body:]
-        if self.problem.free_surface.has_panels:
-            fs_potential = (
-                assembly.fs_body @ doublet - self._free_surface().source_product(sigma) / FOUR_PI + assembly.fs_known
-            )
-            if assembly.fs_wake is not None:
-                fs_potential = fs_potential + assembly.fs_wake @ wake_doublet
+        wake_doublet = np.zeros(0) if trailing is None else wake_doublets(doublet, trailing, solved.delta)
+        sigma = solved.solution[n_body:]
+        if assembly.free_surface is not None:
+            fs_potential = assembly.free_surface.evaluate(self._free_surface(), doublet, sigma, wake_doublet)
         else:
             fs_potential = np.zeros(0)
-        residual = history[-1] if history else 0.0
+        history = solved.kutta_history
         times["post"] = time.perf_counter() - mark
         times["total"] = time.perf_counter() - start
         info = SolveInfo(
-            factorised=factorised,
-            matrix_size=len(solution),
-            kutta_iterations=iterations,
-            kutta_residual=residual,
-            gmres_iterations=gmres_iterations,
+            factorised=solved.factorised,
+            matrix_size=len(solved.solution),
+            kutta_iterations=solved.kutta_iterations,
+            kutta_residual=history[-1] if history else 0.0,
+            gmres_iterations=solved.gmres_iterations,
             time_s=times,
             kutta_history=tuple(history),
         )
         return assemble_result(
             self.problem, body, assembly.wake, doublet, wake_doublet, assembly.gradient, sigma, fs_potential, info
         )
-
-
-def _flexible_gmres(product, preconditioner, right, start, target, limit):
-    """Restarted flexible GMRES (Saad 1993) with right preconditioning: (solution, iterations, converged).
-
-    Minimises the true residual ||right - A x|| over x = start + Z y, where Z holds the preconditioned
-    Arnoldi vectors. Keeping Z (instead of applying the preconditioner once more to V y) keeps the
-    iterate consistent with the Arnoldi relation A Z = V H although a float32 factorisation is not an
-    exactly linear map, so the least-squares residual is the float64 residual: one iteration costs one
-    product and one preconditioner application, and no product is spent on checking. Stops when the
-    residual is at most ``target``; the true residual is recomputed at each restart.
-    """
-    size = len(right)
-    solution = np.array(start, dtype=np.float64)
-    residual = right - product(solution)
-    norm = float(np.linalg.norm(residual))
-    iterations = 0
-    while norm > target and iterations < limit:
-        steps = min(_GMRES_RESTART, limit - iterations)
-        basis = np.empty((steps + 1, size))
-        preconditioned = np.empty((steps, size))
-        hessenberg = np.zeros((steps + 1, steps))
-        basis[0] = residual / norm
-        estimate = norm
-        for k in range(steps):
-            preconditioned[k] = preconditioner(basis[k])
-            vector = product(preconditioned[k])
-            for _ in range(2):  # classical Gram-Schmidt, repeated once (CGS2)
-                projection = basis[: k + 1] @ vector
-                vector -= projection @ basis[: k + 1]
-                hessenberg[: k + 1, k] += projection
-            hessenberg[k + 1, k] = np.linalg.norm(vector)
-            iterations += 1
-            first = np.zeros(k + 2)
-            first[0] = norm
-            small = hessenberg[: k + 2, : k + 1]
-            coefficients = np.linalg.lstsq(small, first, rcond=None)[0]
-            estimate = float(np.linalg.norm(first - small @ coefficients))
-            if estimate <= target or hessenberg[k + 1, k] <= 1e-14 * abs(hessenberg[k, k]):
-                break
-            basis[k + 1] = vector / hessenberg[k + 1, k]
-        solution += coefficients @ preconditioned[: k + 1]
-        if estimate <= target:
-            return solution, iterations, True
-        residual = right - product(solution)
-        norm = float(np.linalg.norm(residual))
-    return solution, iterations, norm <= target
 
 
 def estimate_flow_problem(
