@@ -541,6 +541,122 @@ def _far_free_surface(
         )
 
 
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _exact_free_surface(px, py, pz, ux, uy, uz, panels, scale, rows):
+    """The exact potential and vertical-velocity kernels of the near panels flagged in ``rows``."""
+    table, first, second, corners, local, edges, diameters, valid = panels
+    potential_s, potential_d, potential_near, vertical_s, vertical_d, vertical_near = rows
+    _near_potential(
+        px,
+        py,
+        pz,
+        table,
+        first,
+        second,
+        corners,
+        local,
+        edges,
+        diameters,
+        valid,
+        True,
+        True,
+        1.0,
+        scale,
+        potential_s,
+        potential_d,
+        potential_near,
+    )
+    _near_velocity(
+        px,
+        py,
+        pz,
+        ux,
+        uy,
+        uz,
+        table,
+        first,
+        second,
+        corners,
+        local,
+        edges,
+        diameters,
+        valid,
+        True,
+        True,
+        1.0,
+        scale,
+        vertical_s,
+        vertical_d,
+        vertical_near,
+    )
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _free_surface_point(points, axes, directions, k, panels, scale, rows):
+    """S and scale D (far-field test across the line along axes[k]) and u . grad S, scale u . grad D (u =
+    directions[k]) of every panel at point k into the six buffers of ``rows``: far pass, then near panels."""
+    potential_s, potential_d, potential_near, vertical_s, vertical_d, vertical_near = rows
+    px, py, pz = points[k, 0], points[k, 1], points[k, 2]
+    ux, uy, uz = directions[k, 0], directions[k, 1], directions[k, 2]
+    _far_free_surface(
+        px,
+        py,
+        pz,
+        axes[k, 0],
+        axes[k, 1],
+        axes[k, 2],
+        ux,
+        uy,
+        uz,
+        panels[0],
+        scale,
+        potential_s,
+        potential_d,
+        potential_near,
+        vertical_s,
+        vertical_d,
+        vertical_near,
+    )
+    _exact_free_surface(px, py, pz, ux, uy, uz, panels, scale, rows)
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _weighted_sum(row, weights):
+    """sum_j row[j] weights[j], in index order."""
+    accumulated = 0.0
+    for j in range(len(row)):
+        accumulated += row[j] * weights[j]
+    return accumulated
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _store_row(row, out, out_row, column0):
+    """out[out_row, column0 + j] = row[j]."""
+    for j in range(len(row)):
+        out[out_row, column0 + j] = row[j]
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _condition_row(i, line_start, potential_d, vertical_d, stencil, terms, potentials, row0, column0):
+    """The free-surface row of point i of a grid line in place of vertical_d: vertical_term dphi/dz +
+    speed_term D phi + potential_term phi, with D phi from the potential rows of the stencil's upstream
+    points of the same line, already stored in ``potentials[row0 + line_start + source, column0:]``."""
+    stencil_weights, stencil_sources = stencil
+    speed_term, vertical_term, potential_term = terms
+    n = len(vertical_d)
+    for j in range(n):
+        vertical_d[j] = vertical_term * vertical_d[j]
+    if speed_term != 0.0:
+        for s in range(4):
+            weight = speed_term * stencil_weights[i, s]
+            source = line_start + stencil_sources[i, s]
+            for j in range(n):
+                vertical_d[j] += weight * potentials[row0 + source, column0 + j]
+    if potential_term != 0.0:
+        for j in range(n):
+            vertical_d[j] += potential_term * potential_d[j]
+
+
 @numba.njit(parallel=True, cache=True, error_model="numpy")
 def _free_surface_rows_kernel(
     points,
@@ -572,107 +688,32 @@ def _free_surface_rows_kernel(
     known_vertical,
 ):
     """One pass over the free-surface points, grid line by grid line (a line per thread, in x order, so
-    the upstream points of each stencil have just been computed and are still in cache)."""
+    the upstream points of each stencil have just been computed and are still in cache).
+
+    Per point: the kernels of every panel (`_free_surface_point`), the known sources' products, the
+    potential row, then the condition's row (`_condition_row`). The helpers are inlined into this
+    kernel (``inline="always"``): the compiled code, its compile time and its speed are those of one
+    function.
+    """
     m = points.shape[0]
     n = table.shape[1]
+    panels = (table, first, second, corners, local, edges, diameters, valid)
+    stencil = (stencil_weights, stencil_sources)
+    terms = (speed_term, vertical_term, potential_term)
     for line in numba.prange(m // nx):
-        potential_s = np.empty(n)
-        potential_d = np.empty(n)
-        potential_near = np.empty(n, dtype=np.bool_)
-        vertical_s = np.empty(n)
-        vertical_d = np.empty(n)
-        vertical_near = np.empty(n, dtype=np.bool_)
+        potential_s, potential_d, vertical_s, vertical_d = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+        potential_near, vertical_near = np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_)
+        rows = (potential_s, potential_d, potential_near, vertical_s, vertical_d, vertical_near)
         for i in range(nx):
             k = line * nx + i
-            px, py, pz = points[k, 0], points[k, 1], points[k, 2]
-            tx, ty, tz = axes[k, 0], axes[k, 1], axes[k, 2]
-            ux, uy, uz = directions[k, 0], directions[k, 1], directions[k, 2]
-            _far_free_surface(
-                px,
-                py,
-                pz,
-                tx,
-                ty,
-                tz,
-                ux,
-                uy,
-                uz,
-                table,
-                scale,
-                potential_s,
-                potential_d,
-                potential_near,
-                vertical_s,
-                vertical_d,
-                vertical_near,
+            _free_surface_point(points, axes, directions, k, panels, scale, rows)
+            known_potential[k] = scale * _weighted_sum(potential_s, weights)
+            known_vertical[k] = scale * _weighted_sum(vertical_s, weights)
+            _store_row(potential_d, out_potential, potential_row0 + k, potential_column0)
+            _condition_row(
+                i, line * nx, potential_d, vertical_d, stencil, terms, out_potential, potential_row0, potential_column0
             )
-            _near_potential(
-                px,
-                py,
-                pz,
-                table,
-                first,
-                second,
-                corners,
-                local,
-                edges,
-                diameters,
-                valid,
-                True,
-                True,
-                1.0,
-                scale,
-                potential_s,
-                potential_d,
-                potential_near,
-            )
-            _near_velocity(
-                px,
-                py,
-                pz,
-                ux,
-                uy,
-                uz,
-                table,
-                first,
-                second,
-                corners,
-                local,
-                edges,
-                diameters,
-                valid,
-                True,
-                True,
-                1.0,
-                scale,
-                vertical_s,
-                vertical_d,
-                vertical_near,
-            )
-            accumulated = 0.0
-            for j in range(n):
-                accumulated += potential_s[j] * weights[j]
-            known_potential[k] = scale * accumulated
-            accumulated = 0.0
-            for j in range(n):
-                accumulated += vertical_s[j] * weights[j]
-            known_vertical[k] = scale * accumulated
-            for j in range(n):
-                out_potential[potential_row0 + k, potential_column0 + j] = potential_d[j]
-            # Row of the free-surface condition: vertical_term dphi/dz + speed_term D phi + potential_term phi.
-            for j in range(n):
-                vertical_d[j] = vertical_term * vertical_d[j]
-            if speed_term != 0.0:
-                for s in range(4):
-                    weight = speed_term * stencil_weights[i, s]
-                    source = line * nx + stencil_sources[i, s]
-                    for j in range(n):
-                        vertical_d[j] += weight * out_potential[potential_row0 + source, potential_column0 + j]
-            if potential_term != 0.0:
-                for j in range(n):
-                    vertical_d[j] += potential_term * potential_d[j]
-            for j in range(n):
-                out_rows[rows_row0 + k, rows_column0 + j] = vertical_d[j]
+            _store_row(vertical_d, out_rows, rows_row0 + k, rows_column0)
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
