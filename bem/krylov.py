@@ -62,11 +62,17 @@ class LuFactorisation:
 
 
 def factorise(matrix: FloatArray, precision: FactorisationPrecision) -> LuFactorisation:
-    """LU factorisation of the (N, N) float64 matrix, which is kept unchanged."""
+    """LU factorisation of the (N, N) float64 matrix, which is kept unchanged.
+
+    In float32 the matrix is copied once, straight into the Fortran order LAPACK's ``getrf`` works
+    in, and factorised in place: 4 N^2 bytes besides the matrix (a C-ordered copy would be copied
+    again by the LAPACK wrapper). In float64 the wrapper's Fortran-ordered copy is the only one.
+    """
     import scipy.linalg
 
     if precision is FactorisationPrecision.FLOAT32:
-        lu, pivots = scipy.linalg.lu_factor(matrix.astype(np.float32), overwrite_a=True, check_finite=False)
+        copy = np.asarray(matrix, dtype=np.float32, order="F")
+        lu, pivots = scipy.linalg.lu_factor(copy, overwrite_a=True, check_finite=False)
     else:
         lu, pivots = scipy.linalg.lu_factor(matrix, check_finite=False)
     return LuFactorisation(lu, pivots)

@@ -78,7 +78,7 @@ from bem.kutta import (
 from bem.meshes import PanelMesh, wake_mesh
 from bem.problem import FlowProblem, check_below_free_surface
 from bem.results import FlowResult, SolveInfo, assemble_result
-from bem.settings import BemSettings, FreeSurfaceModel, FreeSurfaceSettings, KuttaCondition
+from bem.settings import BemSettings, FactorisationPrecision, FreeSurfaceModel, FreeSurfaceSettings, KuttaCondition
 from foiltools.errors import InputError
 from foiltools.machine import SizeEstimate
 
@@ -474,15 +474,18 @@ def estimate_flow_problem(
     two caps of ``chordwise_panels / 2``, `bem.meshes.foil_panel_mesh`) and the free-surface sources
     (``streamwise_panels`` x ``spanwise_panels`` of ``[mesh.free_surface]`` for the models with panels);
     the wake is not an unknown. The solver holds N x N dense arrays: the matrix (float64) and, while
-    LAPACK factorises it, its LU: a float32 copy and the Fortran-ordered float32 copy ``getrf`` works
-    on (one float64 copy for float64 precision), 16 N^2 bytes in all (the image models' mirrored
-    doublet block, 8 n_body^2, exists only during the assembly, before the LU). Besides these: the
+    LAPACK factorises it, its LU: 4 N^2 bytes for float32 precision (one float32 copy in the Fortran
+    order ``getrf`` factorises in place, `bem.krylov.factorise`), 8 N^2 for float64 (the LAPACK
+    wrapper's Fortran-ordered copy). The image models' mirrored doublet block, 8 n_body^2, exists only
+    during the assembly, before the LU: their peak is the larger of the two. Besides these: the
     free-surface panels' influence on themselves (8 n_fs^2) and on the foil's rows (8 n_fs n_body),
     and the wake columns (8 N n_strips, twice).
 
-    Calibrated with ``foilfsi flow`` (peak resident memory above the interpreter's 189 MiB): Neumann-
-    Kelvin with N = 6,420, 8,920 and 13,920 gives 839, 1,507 and 3,411 MiB against 821, 1,481 and
-    3,372 MiB estimated; the rigid lid with N = 10,000 gives 1,545 against 1,526 MiB.
+    Calibrated with ``foilfsi flow`` (peak resident memory above the interpreter's 189 MiB, float32
+    LU): Neumann-Kelvin with N = 6,420, 8,920 and 13,920 (100, 200 and 400 chordwise panels) gives 702,
+    1,230 and 2,712 MiB against 666, 1,181 and 2,639 MiB estimated (3 to 5 % above: allocator and
+    interpreter overheads not modelled); the rigid lid with N = 10,000 gives 1,540 against 1,530 MiB
+    (the assembly's peak).
 
     Parameters
     ----------
@@ -499,7 +502,10 @@ def estimate_flow_problem(
     surface = free_surface_settings
     n_fs = surface.streamwise_panels * surface.spanwise_panels if model.has_panels else 0
     size = n_body + n_fs
-    memory = 8.0 * (2 * size**2 + n_fs**2 + n_fs * n_body + 2 * size * spanwise)
+    lu_bytes = 4.0 if settings.precision is FactorisationPrecision.FLOAT32 else 8.0
+    images = model in (FreeSurfaceModel.RIGID_LID, FreeSurfaceModel.ZERO_POTENTIAL)
+    factorisation_or_images = max(lu_bytes * size**2, 8.0 * n_body**2 if images else 0.0)
+    memory = 8.0 * size**2 + factorisation_or_images + 8.0 * (n_fs**2 + n_fs * n_body + 2 * size * spanwise)
     fields = []
     if n_body >= 0.25 * size:
         fields.append("mesh.bem")
