@@ -297,6 +297,11 @@ class QuasiNewtonSolution:
     converged: bool
     time_s: float
 
+    @classmethod
+    def without_steps(cls, first: KrylovSolution, delta: FloatArray) -> QuasiNewtonSolution:
+        """The first solution as it is (a body without a trailing edge)."""
+        return cls(first.solution, delta, 0, (), 0, first.converged, 0.0)
+
 
 def quasi_newton_kutta(
     jump_of: Callable[[FloatArray], FloatArray],

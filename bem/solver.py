@@ -66,6 +66,7 @@ from bem.krylov import (
 from bem.kutta import (
     KuttaRows,
     KuttaSolution,
+    QuasiNewtonSolution,
     WakeUpdate,
     impose_morino_jump,
     pressure_jump,
@@ -408,8 +409,7 @@ class FlowSolver:
         else:
             delta, jacobian = state.delta.copy(), state.jacobian
             first = self._gmres(assembly.rhs - assembly.wake_columns @ delta, state.solution.copy())
-        solution, kutta_iterations, history, gmres_iterations = first.solution, 0, (), first.iterations
-        converged, kutta_time = first.converged, 0.0
+        kutta = QuasiNewtonSolution.without_steps(first, delta)
         if n_strips:
             kutta = quasi_newton_kutta(
                 lambda x: pressure_jump_at(body, assembly.gradient, speed, x),
@@ -420,15 +420,15 @@ class FlowSolver:
                 delta,
                 settings,
             )
-            solution, delta, kutta_iterations, history = kutta.solution, kutta.delta, kutta.iterations, kutta.history
-            gmres_iterations += kutta.gmres_iterations
-            converged, kutta_time = kutta.converged, kutta.time_s
-        if not converged:  # the stale factorisation no longer helps: factorise afresh
+        if not kutta.converged:  # the stale factorisation no longer helps: factorise afresh
             return self._cold(body)
-        times["solve"] = time.perf_counter() - mark - kutta_time
-        times["kutta"] = kutta_time
-        self._state = _State(solution, delta, state.sensitivity, state.jacobian)
-        solved = _Solved(assembly, solution, delta, False, kutta_iterations, history, gmres_iterations)
+        times["solve"] = time.perf_counter() - mark - kutta.time_s
+        times["kutta"] = kutta.time_s
+        self._state = _State(kutta.solution, kutta.delta, state.sensitivity, state.jacobian)
+        gmres_iterations = first.iterations + kutta.gmres_iterations
+        solved = _Solved(
+            assembly, kutta.solution, kutta.delta, False, kutta.iterations, kutta.history, gmres_iterations
+        )
         return self._finish(solved, times, start)
 
     def _finish(self, solved: _Solved, times: dict[str, float], start: float) -> FlowResult:
