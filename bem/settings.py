@@ -213,5 +213,3 @@ def read_free_surface_settings(table: TableReader) -> FreeSurfaceSettings:
     )
     table.finish()
     return settings
-
-
