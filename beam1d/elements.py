@@ -141,7 +141,8 @@ def assemble_vector(model: BeamModel, element_vectors: FloatArray) -> FloatArray
 
 def linear_stiffness(model: BeamModel, *, free_only: bool = False) -> scipy.sparse.csr_matrix:
     """The assembled linear stiffness, (n_dofs, n_dofs) or, with ``free_only``, restricted to
-    `BeamModel.free_dofs` (the clamped root's six DOFs removed), DOF order of `beam1d.model`."""
+    `BeamModel.free_dofs` (the clamped root's six DOFs removed), DOF order of `beam1d.model`.
+    """
     matrix = assemble_matrix(model, linear_element_stiffness(model))
     if free_only:
         free = model.free_dofs

@@ -47,7 +47,7 @@ def surface_quads(n_span: int, n_contour: int) -> NDArray[np.int64]:
     return quads.reshape(-1, 4)
 
 
-def write_vtu(solution: BeamSolution, path: str | Path, surface: FloatArray | None = None) -> Path:
+def write_vtu(path: str | Path, solution: BeamSolution, surface: FloatArray | None = None) -> Path:
     """Write the deformed beam (line cells) and the reconstructed surface (quad cells) to a VTU file.
 
     Parameters

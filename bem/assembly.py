@@ -252,7 +252,7 @@ class FreeSurfaceInfluence:
         return np.ascontiguousarray(full[ny - 1 : 2 * ny - 1, nx - 1 : 2 * nx - 1]).reshape(np.shape(values))
 
     def add_second_derivative(self, values: FloatArray, scale: float, out: FloatArray, backend: KernelBackend) -> None:
-        """out += scale * D @ values (values and out (k, m) C-contiguous); compiled for the numba backend."""
+        """Out += scale * D @ values (values and out (k, m) C-contiguous); compiled for the numba backend."""
         if backend is KernelBackend.NUMBA:
             from bem.kernels_numba import add_upstream_difference
 
@@ -487,7 +487,7 @@ class FreeSurfaceBlock:
         out[np.diag_indices(len(out))] -= 0.5 * self.terms.vertical
 
     def add_product(self, sources: FloatArray, out: FloatArray) -> None:
-        """out += block @ sources (n_fs,), with S applied by FFT (`FreeSurfaceInfluence.source_product`).
+        """Out += block @ sources (n_fs,), with S applied by FFT (`FreeSurfaceInfluence.source_product`).
 
         The same matrix to round-off, without reading its dense entries (37 % of the system's on the
         default problem) at every iteration.

@@ -18,7 +18,7 @@ from foiltools.files import atomic_path
 __all__ = ["write_vtu"]
 
 
-def write_vtu(result: FlowResult, path: str | Path) -> Path:
+def write_vtu(path: str | Path, result: FlowResult) -> Path:
     """Write the result's surfaces to a ``.vtu`` file (atomically); returns the path."""
     import meshio
 

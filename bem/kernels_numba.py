@@ -513,7 +513,8 @@ def _far_free_surface(
     vertical_near,
 ):
     """`_far_potential_both` (line criterion along t) and `_far_velocity_both` (along u) in one loop: the
-    same operations, with the distance, its powers and the moment terms computed once per pair."""
+    same operations, with the distance, its powers and the moment terms computed once per pair.
+    """
     for j in range(table.shape[1]):
         rx, ry, rz = px - table[_CX, j], py - table[_CY, j], pz - table[_CZ, j]
         distance2 = rx * rx + ry * ry + rz * rz
@@ -594,7 +595,8 @@ def _exact_free_surface(px, py, pz, ux, uy, uz, panels, scale, rows):
 @numba.njit(cache=True, inline="always", error_model="numpy")
 def _free_surface_point(points, axes, directions, k, panels, scale, rows):
     """S and scale D (far-field test across the line along axes[k]) and u . grad S, scale u . grad D (u =
-    directions[k]) of every panel at point k into the six buffers of ``rows``: far pass, then near panels."""
+    directions[k]) of every panel at point k into the six buffers of ``rows``: far pass, then near panels.
+    """
     potential_s, potential_d, potential_near, vertical_s, vertical_d, vertical_near = rows
     px, py, pz = points[k, 0], points[k, 1], points[k, 2]
     ux, uy, uz = directions[k, 0], directions[k, 1], directions[k, 2]
@@ -640,7 +642,8 @@ def _store_row(row, out, out_row, column0):
 def _condition_row(i, line_start, potential_d, vertical_d, stencil, terms, potentials, row0, column0):
     """The free-surface row of point i of a grid line in place of vertical_d: vertical_term dphi/dz +
     speed_term D phi + potential_term phi, with D phi from the potential rows of the stencil's upstream
-    points of the same line, already stored in ``potentials[row0 + line_start + source, column0:]``."""
+    points of the same line, already stored in ``potentials[row0 + line_start + source, column0:]``.
+    """
     stencil_weights, stencil_sources = stencil
     speed_term, vertical_term, potential_term = terms
     n = len(vertical_d)
@@ -718,7 +721,7 @@ def _free_surface_rows_kernel(
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
 def _vortex_ring(px, py, pz, ux, uy, uz, corners):
-    """u . (Biot-Savart sum over the four edges of the panel's unit vortex ring), without the sign."""
+    """U . (Biot-Savart sum over the four edges of the panel's unit vortex ring), without the sign."""
     total = 0.0
     for k in range(4):
         k1 = (k + 1) % 4
@@ -924,7 +927,7 @@ def _upstream_difference_kernel(values, weights, sources, nx, scale, out, row0, 
 
 
 def add_upstream_difference(values, weights, sources, scale, out):
-    """out += scale * D @ values for the upstream operator of `FreeSurfaceGrid.upstream_stencil`.
+    """Out += scale * D @ values for the upstream operator of `FreeSurfaceGrid.upstream_stencil`.
 
     values : (ny * nx, m) float64 array; out : (ny * nx, m) float64 array (a block of a larger matrix
     will do).

@@ -114,7 +114,7 @@ class FlowProblem:
 
     @property
     def dynamic_pressure(self) -> float:
-        """q = rho U0^2 / 2, Pa."""
+        """Q = rho U0^2 / 2, Pa."""
         return self.condition.dynamic_pressure(self.water.density)
 
     def deformed(self, vertices: ArrayLike) -> FlowProblem:

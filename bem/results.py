@@ -238,7 +238,7 @@ class FlowResult:
 def kutta_joukowski_force(
     body: PanelMesh, wake_doublet: FloatArray, free_stream: FloatArray, density: float
 ) -> FloatArray:
-    """rho sum_k mu_k (U0 x dl_k) over the trailing-edge segments dl_k (bound vortex of strength mu_k), N."""
+    """Rho sum_k mu_k (U0 x dl_k) over the trailing-edge segments dl_k (bound vortex of strength mu_k), N."""
     if body.trailing_edge is None:
         return np.zeros(3)
     edge = body.vertices[body.trailing_edge.vertices]

@@ -133,10 +133,14 @@ class StructuralState(Protocol):
     """
 
     @property
-    def tip_displacement(self) -> FloatArray: ...
+    def tip_displacement(self) -> FloatArray:
+        """Displacement (3,) of the tip reference point, foil frame, m."""
+        ...
 
     @property
-    def diagnostics(self) -> Mapping[str, float]: ...
+    def diagnostics(self) -> Mapping[str, float]:
+        """Scalars for the loop's history."""
+        ...
 
 
 class StructuralModelKind(enum.Enum):
@@ -177,7 +181,8 @@ class StructuralModel(Protocol):
 @runtime_checkable
 class HydrofoilStructure(StructuralModel, Protocol):
     """A hydrofoil's structural model for a coupled run (`coupling.fsi.run_fsi`): the loop's protocol plus
-    what the run reports and the weight and buoyancy it adds for each condition."""
+    what the run reports and the weight and buoyancy it adds for each condition.
+    """
 
     @property
     def kind(self) -> StructuralModelKind:

@@ -68,7 +68,7 @@ class SecantHistory:
     target_steps: tuple[FloatArray, ...] = ()
 
     def extended(self, iterate: Iterate) -> SecantHistory:
-        """This history with a new iterate (and, from the second, its secant pair with the last one)."""
+        """The history with a new iterate (and, from the second, its secant pair with the last one)."""
         last = self.newest
         if last is None:
             return SecantHistory(newest=iterate)

@@ -323,7 +323,8 @@ def tie_constraints(
     space: FoamSpace, skin: SkinSurface, skin_nodes: IntArray | None, layout: DofLayout, skin_model: SkinModel
 ) -> Constraints:
     """The ties of skin and foam: `edge_constraints` on shared TET10 nodes, `projection_constraints`
-    for a skin on its own mesh, none for shared TET4 nodes (conforming as they are)."""
+    for a skin on its own mesh, none for shared TET4 nodes (conforming as they are).
+    """
     if skin_nodes is None:
         return projection_constraints(space, skin, layout, skin_model)
     if space.element is SolidElement.TET10:
@@ -426,7 +427,7 @@ def mean_plane_constraint(
 
 
 def eliminated(stiffness: sp.csr_matrix, constraints: Constraints) -> TiedSystem:
-    """u = T u_r with T = [I; D] (slaves resolved to masters) and K_r = T^T K T (symmetric positive definite).
+    """U = T u_r with T = [I; D] (slaves resolved to masters) and K_r = T^T K T (symmetric positive definite).
 
     Never scikit-fem's ``mpc``, which drops the slave equations.
     """

@@ -276,7 +276,7 @@ class _MeshArrays:
 
 
 def _section_curves(case: Case, gmsh_geo, n_points: int) -> list[int]:
-    """gmsh curves of the root section: upper and lower splines, and the base of a blunt trailing edge."""
+    """Gmsh curves of the root section: upper and lower splines, and the base of a blunt trailing edge."""
     profile = case.profile(0.0, n_points)
     points = profile.points
     le = profile.leading_edge_index
@@ -291,7 +291,8 @@ def _section_curves(case: Case, gmsh_geo, n_points: int) -> list[int]:
 def _section_surface(case: Case, gmsh_geo, sizes: Fem3dMeshSizes, chord_bump: float) -> int:
     """The root section as a plane surface whose upper and lower curves carry ``chordwise_nodes`` each,
     clustered toward the leading and trailing edges (gmsh's "Bump" of coefficient ``chord_bump``); a
-    blunt trailing edge's base is one element."""
+    blunt trailing edge's base is one element.
+    """
     curves = _section_curves(case, gmsh_geo, 200)
     section = gmsh_geo.addPlaneSurface([gmsh_geo.addCurveLoop(curves)])
     for curve in curves[:2]:
@@ -303,7 +304,8 @@ def _section_surface(case: Case, gmsh_geo, sizes: Fem3dMeshSizes, chord_bump: fl
 
 def _extruded_foam(gmsh_geo, section: int, y_layers: FloatArray, k_station: int, span: float) -> _FoamEntities:
     """Sweep the section along +y in one element layer per interval of ``y_layers``: to the station
-    (layer ``k_station``), then on to the tip, so the station is a surface of the geometry."""
+    (layer ``k_station``), then on to the tip, so the station is a surface of the geometry.
+    """
     y_station = y_layers[k_station]
     first = y_layers[1 : k_station + 1] / y_station
     second = (y_layers[k_station + 1 :] - y_station) / (span - y_station)
@@ -328,7 +330,7 @@ def _tag_physical_groups(gmsh, foam: _FoamEntities) -> None:
 
 
 def _mesh_arrays(gmsh, foam: _FoamEntities) -> _MeshArrays:
-    """gmsh's nodes and the elements of the tagged entities, in gmsh's node order (0-based)."""
+    """Gmsh's nodes and the elements of the tagged entities, in gmsh's node order (0-based)."""
     tags, coordinates, _ = gmsh.model.mesh.getNodes()
     index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
     index[tags.astype(np.int64)] = np.arange(len(tags))
@@ -353,7 +355,8 @@ def _mesh_arrays(gmsh, foam: _FoamEntities) -> _MeshArrays:
 
 def _without_unused_nodes(mesh: _MeshArrays) -> _MeshArrays:
     """Drop the nodes no tetrahedron uses (gmsh keeps one on every geometry point, the splines'
-    control points), numbering the others in their order."""
+    control points), numbering the others in their order.
+    """
     used = np.unique(mesh.tetrahedra)
     renumber = np.full(len(mesh.nodes), -1, dtype=np.int64)
     renumber[used] = np.arange(len(used))

@@ -90,7 +90,8 @@ class ObservedFluid:
 
     def free_surface(self) -> FaceField | None:
         """The free-surface elevation of the latest solve, flow frame (z = 0 the undisturbed surface), m per
-        panel; None without a free surface or before any solve."""
+        panel; None without a free surface or before any solve.
+        """
         result = self.fluid.last_result
         grid = None if result is None else result.problem.free_surface_grid
         if grid is None or np.size(result.free_surface_elevation) == 0:

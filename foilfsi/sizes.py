@@ -23,7 +23,8 @@ __all__ = ["beam_estimates", "check_run", "check_section_levels", "model_estimat
 
 def beam_estimates(setup: CaseSetup) -> list[SizeEstimate]:
     """The 1D beam's stages, one after the other: the section analysis and, when the clamp holds the
-    warping, the clamp's prism."""
+    warping, the clamp's prism.
+    """
     from beam1d.section import estimate_end_compliance, estimate_section_analysis
 
     stages = [estimate_section_analysis(setup.case, setup.section_mesh)]

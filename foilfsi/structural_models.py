@@ -60,7 +60,8 @@ def mid_chord_points(case: Case, stations: FloatArray) -> FloatArray:
 
 def spanwise_stations(setup: CaseSetup, level: MeshLevel) -> FloatArray:
     """Span stations (m) of the spanwise curves: the node layers of the 3D mesh at ``level`` (graded toward
-    root and tip, one on the measurement station), where both models report their section motion."""
+    root and tip, one on the measurement station), where both models report their section motion.
+    """
     from fem3d import span_layer_positions
 
     settings = setup.fem3d
@@ -99,7 +100,8 @@ class Built:
     @property
     def total_time(self) -> float:
         """Building the model from nothing, s: the section stage (beam) and the build (the 3D model's mesh,
-        assembly and factorisation are part of its build)."""
+        assembly and factorisation are part of its build).
+        """
         return float(sum(self.time_s.get(stage, 0.0) for stage in ("section", "clamp", "build")))
 
 
@@ -182,7 +184,8 @@ class StructuralModelFamily(Protocol):
 
     def build(self, setup: CaseSetup, level: MeshLevel, *, sections: Any = None) -> Built:
         """Build the model of a setup (the beam from its section analysis, the 3D model meshed,
-        assembled and factorised)."""
+        assembled and factorised).
+        """
         ...
 
     def structure_result(
@@ -240,7 +243,8 @@ class BeamFamily:
         self, setup: CaseSetup, built: Built, load: LoadCase, *, vtu: str | Path | None = None, bend_twist: bool = False
     ) -> tuple[StructureResult, Any]:
         """The beam under a named load (linear or nonlinear as ``setup.beam`` says); with ``bend_twist``
-        the bend-twist ratio of two tip forces (`beam1d.bend_twist.bend_twist_ratio`) as well."""
+        the bend-twist ratio of two tip forces (`beam1d.bend_twist.bend_twist_ratio`) as well.
+        """
         from beam1d import foil_surface_grid, named_loads, solve, station_motion, tip_motion, write_vtu
         from beam1d.bend_twist import bend_twist_ratio
 
@@ -286,7 +290,7 @@ class BeamFamily:
         if load.kind is LoadKind.REFERENCE:
             details["net_upward_force_n"] = float(loads.resultant(model)[2])
         if vtu is not None:
-            write_vtu(solution, vtu, foil_surface_grid(case, SURFACE_SECTIONS, SURFACE_POINTS_PER_SIDE))
+            write_vtu(vtu, solution, foil_surface_grid(case, SURFACE_SECTIONS, SURFACE_POINTS_PER_SIDE))
             details["vtu"] = str(vtu)
         details["notes"] = notes
         times.update(solve=timer.times["solve"], total=float(built.time_s["build"]) + timer.times["solve"])
@@ -379,7 +383,8 @@ class SectionAnalysis:
 
 def analysed_sections(setup: CaseSetup) -> SectionAnalysis:
     """The section analyses the beam takes its stiffness from: once for a prismatic foil, else at every
-    element's mid-span (the paper's cuts, Figure 7), and the clamp's end compliance."""
+    element's mid-span (the paper's cuts, Figure 7), and the clamp's end compliance.
+    """
     from beam1d.section import analyze, case_end_compliance, section_from_case
     from beam1d.settings import BeamClamp
 
@@ -428,7 +433,8 @@ class FoilFamily:
         self, setup: CaseSetup, built: Built, load: LoadCase, *, vtu: str | Path | None = None, bend_twist: bool = False
     ) -> tuple[StructureResult, Any]:
         """The 3D model under a named load: the station and tip motions are least-squares rigid fits of
-        the section's skin points (the laser sheet, seed paper §2.2)."""
+        the section's skin points (the laser sheet, seed paper §2.2).
+        """
         from fem3d import write_vtu
 
         del bend_twist  # the beam's load family; the 3D model reports its sections only

@@ -118,7 +118,8 @@ def _json_key(key: Any) -> str:
 def to_jsonable(value: Any) -> Any:
     """A JSON-ready copy of a value: numpy scalars and arrays as numbers and lists, enums as their values
     (as keys too), paths as strings, non-finite floats as None (JSON has no NaN), and a dataclass as its
-    ``as_record()`` when it has one, else as the mapping of its fields."""
+    ``as_record()`` when it has one, else as the mapping of its fields.
+    """
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         if hasattr(value, "as_record"):
             return to_jsonable(value.as_record())

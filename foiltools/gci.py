@@ -63,7 +63,7 @@ class ConvergenceStudy:
 
 
 def _observed_order(h: np.ndarray, f: np.ndarray) -> float:
-    """p from three levels (coarse, medium, fine) with possibly non-constant refinement ratio (Celik 2008)."""
+    """P from three levels (coarse, medium, fine) with possibly non-constant refinement ratio (Celik 2008)."""
     h3, h2, h1 = h
     f3, f2, f1 = f
     e32, e21 = f3 - f2, f2 - f1

@@ -138,7 +138,7 @@ class TableReader:
         return value
 
     def boolean(self, key: str, default: Any = REQUIRED) -> bool:
-        """true or false."""
+        """True or false."""
         value = self._get(key, default)
         if not isinstance(value, bool):
             raise InputError(self.key_path(key), f"expected true or false, got {_type_name(value)} {value!r}")

@@ -90,11 +90,11 @@ class FlowCondition:
         return self.speed / math.sqrt(gravity * self.depth)
 
     def depth_ratio(self, chord: float) -> float:
-        """h / c."""
+        """H / c."""
         return self.depth / chord
 
     def dynamic_pressure(self, density: float) -> float:
-        """q = rho U0^2 / 2, Pa."""
+        """Q = rho U0^2 / 2, Pa."""
         return 0.5 * density * self.speed**2
 
     def rotation(self) -> FloatArray:

@@ -298,7 +298,8 @@ class Foil:
 
     def chord_midpoint(self, y: float) -> FloatArray:
         """The mid-chord point on the chord line of the section at span station y (3,), foil frame, m: the
-        point whose displacement the experiment reports (seed paper §2.2)."""
+        point whose displacement the experiment reports (seed paper §2.2).
+        """
         return self.section_to_global(float(y), np.array([[0.5 * float(self.chord_at(y)), 0.0]]))[0]
 
     def section_to_global(self, y: float, points: FloatArray) -> FloatArray:

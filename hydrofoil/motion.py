@@ -51,7 +51,7 @@ class StationMotion:
         return float(np.degrees(self.twist))
 
     def relative_to(self, reference: StationMotion) -> StationMotion:
-        """This motion minus a reference one (the experiment's no-flow subtraction, paper §4.1)."""
+        """The motion minus a reference one (the experiment's no-flow subtraction, paper §4.1)."""
         return StationMotion(
             self.y,
             self.point,

@@ -140,7 +140,7 @@ def test_vtu_holds_the_beam_and_the_reconstructed_surface(tmp_path) -> None:
     model = straight_beam(case.foil.span, 6, isotropic_section(), reference_point=(0.08, 0.0))
     solution = solve_nonlinear(model, nodal_loads(model, -1, [0.0, 0.0, 30.0, 0.0, 1.0, 0.0]), load_steps=1)
     grid = foil_surface_grid(case, n_span=5, n_per_side=8)
-    path = write_vtu(solution, tmp_path / "beam.vtu", grid)
+    path = write_vtu(tmp_path / "beam.vtu", solution, grid)
     mesh = meshio.read(path)
     blocks = {block.type: len(block.data) for block in mesh.cells}
     n_contour = grid.shape[1]

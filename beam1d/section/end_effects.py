@@ -155,7 +155,7 @@ def prism_stations(settings: PrismSettings) -> FloatArray:
 
 
 def _axial_matrices(stations: FloatArray) -> tuple[sparse.csr_matrix, sparse.csr_matrix, sparse.csr_matrix]:
-    """int N N, int N N', int N' N' of quadratic Lagrange elements between ``stations`` (all elements at once)."""
+    """Int N N, int N N', int N' N' of quadratic Lagrange elements between ``stations`` (all elements at once)."""
     points, weights = np.polynomial.legendre.leggauss(3)  # exact for the quartic N N
     shape = np.stack([0.5 * points * (points - 1.0), 1.0 - points**2, 0.5 * points * (points + 1.0)], axis=1)
     slope = np.stack([points - 0.5, -2.0 * points, points + 0.5], axis=1)  # dN / dxi

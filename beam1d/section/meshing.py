@@ -693,7 +693,7 @@ def _mesh_core(section: Section, skin: _Skin, settings: SectionMeshSettings) -> 
 def _mesh_polygon(
     boundary: FloatArray, max_size: float, growth: float, quadrilaterals: bool
 ) -> tuple[FloatArray, IntArray, IntArray]:
-    """gmsh mesh of a simple counter-clockwise polygon whose vertices are the only boundary nodes.
+    """Gmsh mesh of a simple counter-clockwise polygon whose vertices are the only boundary nodes.
 
     Returns the interior nodes (m, 2) and the triangles and quadrilaterals, with node numbers < n for the
     boundary vertices (in order) and n + k for interior node k.
@@ -727,7 +727,7 @@ def _mesh_polygon(
 def _generate_polygon_mesh(
     boundary: FloatArray, max_size: float, growth: float, quadrilaterals: bool
 ) -> tuple[IntArray, FloatArray, list[int], list[IntArray]]:
-    """gmsh's mesh of the polygon (n, 2): node tags (m,), their (x, z) (m, 2), element types and nodes.
+    """Gmsh's mesh of the polygon (n, 2): node tags (m,), their (x, z) (m, 2), element types and nodes.
 
     Every edge is a transfinite curve of two nodes; the size grows from the boundary's spacing to
     ``max_size`` (m) over (max_size - smallest boundary size) / growth (gmsh "Extend" field).

@@ -32,9 +32,13 @@ class PointForceSource(Protocol):
     """Turns fluid loads into concentrated forces at fixed undeformed points (`FaceForces`, `SubfaceForces`)."""
 
     @property
-    def reference_centers(self) -> FloatArray: ...
+    def reference_centers(self) -> FloatArray:
+        """Undeformed application points (n, 3) of the fluid forces, m."""
+        ...
 
-    def point_forces(self, loads: FluidLoads) -> PointForces: ...
+    def point_forces(self, loads: FluidLoads) -> PointForces:
+        """The fluid loads as concentrated forces at the application points."""
+        ...
 
 
 @dataclass(frozen=True)

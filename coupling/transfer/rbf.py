@@ -58,7 +58,9 @@ class RadialKernel(Protocol):
         """True for conditionally positive definite kernels, which need the linear polynomial."""
         ...
 
-    def __call__(self, distance: FloatArray) -> FloatArray: ...
+    def __call__(self, distance: FloatArray) -> FloatArray:
+        """The kernel's value at each distance (same shape), dimensionless."""
+        ...
 
 
 @dataclass(frozen=True)

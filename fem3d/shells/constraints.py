@@ -58,7 +58,7 @@ class RigidLink:
         return positions
 
     def expand(self, reduced: ArrayLike) -> FloatArray:
-        """x = T x_r."""
+        """X = T x_r."""
         return self.transformation @ np.asarray(reduced, dtype=float)
 
 

@@ -408,7 +408,8 @@ def foil_skin_mesh(
 ) -> FoilSkinMesh:
     """The skin of a case's (prismatic, untwisted) foil: contour points of `Case.profile` (cosine spaced,
     ``n_per_side`` panels per side) swept along the span in ``n_span`` uniform steps; triangles cut each
-    quadrilateral along one diagonal."""
+    quadrilateral along one diagonal.
+    """
     if not case.foil.is_prismatic:
         raise InputError("geometry", "foil_skin_mesh builds prismatic foils only (no taper or twist)")
     profile = case.profile(0.0, n_per_side).points

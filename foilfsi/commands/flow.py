@@ -116,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
     record["time_s"] = {"mesh": mesh_time, **record["time_s"], "total": time.perf_counter() - start}
     if args.vtu is not None:
         try:
-            record["vtu"] = str(write_vtu(result, args.vtu))
+            record["vtu"] = str(write_vtu(args.vtu, result))
         except OSError as error:
             raise InputError("--vtu", f"cannot write {args.vtu!r} ({error.strerror or error})") from None
     if args.json:

@@ -45,7 +45,8 @@ __all__ = [
 def convergence_quantities(record: Mapping[str, Any], prefix: str = "") -> dict[str, Mapping[str, Any]]:
     """Every grid-convergence result in a study record: nested mappings holding a list of numbers under
     ``values``, one per level, coarsest first (e.g. `foiltools.gci.ConvergenceStudy.as_dict()`),
-    named by their key path joined with ``.`` (a leading ``quantities.`` dropped)."""
+    named by their key path joined with ``.`` (a leading ``quantities.`` dropped).
+    """
     found: dict[str, Mapping[str, Any]] = {}
     for key, value in record.items():
         if not isinstance(value, Mapping):
@@ -367,7 +368,8 @@ def convergence_summary(
     left_out: Sequence[str] = (),
 ) -> str:
     """The markdown summary of `record_convergence`: the levels table, one quantities table per group,
-    the quantities not plotted (``left_out``) and the layout's notes."""
+    the quantities not plotted (``left_out``) and the layout's notes.
+    """
     n_levels = len(layout.sizes)
     level_rows = layout.level_rows or tuple({"level": i, "size": size} for i, size in enumerate(layout.sizes))
     headings = list(level_rows[0])
@@ -525,7 +527,8 @@ def _log_quantity(
     times: NDArray[np.int64],
 ) -> None:
     """One quantity's difference (with its finest value, reference, order and GCI as static components)
-    and its GCI per level, on the size timeline."""
+    and its GCI per level, on the size timeline.
+    """
     import rerun as rr
 
     difference = f"/convergence/difference/{entity}"
@@ -558,8 +561,9 @@ def _log_quantity(
 
 
 def _log_limit_markers(stream: Any, group: str, has_gci: bool, layout: ConvergenceLayout) -> None:
-    """h = 0, where the differences to the Richardson value and the GCI vanish: a marker at (0, 0) in
-    every plot of the group, which also anchors the viewer's axis ticks (at its first time) on round sizes."""
+    """H = 0, where the differences to the Richardson value and the GCI vanish: a marker at (0, 0) in
+    every plot of the group, which also anchors the viewer's axis ticks (at its first time) on round sizes.
+    """
     import rerun as rr
 
     for kind in ("difference", "gci") if has_gci else ("difference",):

@@ -42,7 +42,8 @@ def read_series(path: str | Path, entity: str, timeline: str = ITERATION) -> tup
 
 def read_component(path: str | Path, entity: str, component: str, *, static: bool | None = None) -> list[Any]:
     """Every logged value of one component of an entity (``"Mesh3D:vertex_positions"``, ``"pressure_pa"``,
-    ``"BarChart:values"``, ...), in file order, as numpy arrays (lists flattened) or python values."""
+    ``"BarChart:values"``, ...), in file order, as numpy arrays (lists flattened) or python values.
+    """
     from rerun.chunk import RrdReader
 
     stream = RrdReader(path).store().stream().filter(content=entity)

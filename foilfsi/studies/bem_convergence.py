@@ -67,7 +67,8 @@ def levels_of(setup: CaseSetup, factors: tuple[float, ...] = DEFAULT_FACTORS) ->
 @dataclass(frozen=True)
 class BemConvergence:
     """The plan of the study (`foilfsi.studies.mesh_convergence.ConvergencePlan`): every panel count of
-    the case scaled by each factor, C_L at the validation condition."""
+    the case scaled by each factor, C_L at the validation condition.
+    """
 
     factors: tuple[float, ...] = DEFAULT_FACTORS
     name: str = "bem"
@@ -101,7 +102,7 @@ class BemConvergence:
         }
 
     def size(self, record: Mapping[str, Any]) -> float:
-        """h = 1 / sqrt(foil side panels)."""
+        """H = 1 / sqrt(foil side panels)."""
         return float(record["size"])
 
     def series(self, setup: CaseSetup, levels: Sequence[Mapping[str, Any]]) -> dict[str, QuantitySeries]:
@@ -183,7 +184,8 @@ def format_convergence(record: dict[str, Any]) -> str:
 
 def recording_layout(record: dict[str, Any]) -> ConvergenceLayout:
     """How `foilfsi.recording.record_convergence` shows the study: CL (pressure and wake) against
-    h = 1 / sqrt(foil side panels), the levels table, the flow condition and the mesh warnings."""
+    h = 1 / sqrt(foil side panels), the levels table, the flow condition and the mesh warnings.
+    """
     levels = record["levels"]
     condition = record["condition"]
     warned: dict[str, list[int]] = {}

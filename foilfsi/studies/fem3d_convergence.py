@@ -34,7 +34,8 @@ QUANTITIES = (
 @dataclass(frozen=True)
 class Fem3dConvergence:
     """The plan of the study (`foilfsi.studies.mesh_convergence.ConvergencePlan`): the case's three mesh
-    levels, each factorised once and solved under the named loads."""
+    levels, each factorised once and solved under the named loads.
+    """
 
     name: str = "fem3d"
     loads: tuple[str, ...] = COMPARISON_LOADS
@@ -158,7 +159,8 @@ def format_convergence(record: dict[str, Any]) -> str:
 
 def recording_layout(record: dict[str, Any]) -> ConvergenceLayout:
     """How `foilfsi.recording.record_convergence` shows the study: against the element size, the station's
-    vertical displacement and twist under each load in two plots, the levels table."""
+    vertical displacement and twist under each load in two plots, the levels table.
+    """
     loads = record["loads"]
     groups = tuple(QuantityGroup(label, {f"{load}/{key}": load for load in loads}) for key, label, *_ in QUANTITIES)
     levels = record["levels"]

@@ -85,7 +85,8 @@ class ConvergencePlan(Protocol):
 
 def grid_studies(sizes: Sequence[float], series: Mapping[str, QuantitySeries]) -> dict[str, dict[str, Any]]:
     """Each quantity's values and, when significant over three levels or more, its observed order,
-    extrapolation and GCI (`foiltools.gci.ConvergenceStudy.as_dict`)."""
+    extrapolation and GCI (`foiltools.gci.ConvergenceStudy.as_dict`).
+    """
     studies: dict[str, dict[str, Any]] = {}
     for name, quantity in series.items():
         values = np.asarray(quantity.values, dtype=float)

@@ -71,7 +71,8 @@ def _converged_level(quantities: dict[str, dict[str, Any]], n_levels: int) -> in
 @dataclass(frozen=True)
 class SectionConvergence:
     """The plan of the study (`foilfsi.studies.mesh_convergence.ConvergencePlan`): the case's root section
-    analysed with its ``[mesh.section]`` sizes scaled by each factor."""
+    analysed with its ``[mesh.section]`` sizes scaled by each factor.
+    """
 
     factors: tuple[float, ...] = DEFAULT_FACTORS
     name: str = "section"
@@ -111,7 +112,8 @@ class SectionConvergence:
 
     def series(self, setup: CaseSetup, levels: Sequence[Mapping[str, Any]]) -> dict[str, QuantitySeries]:
         """Every stiffness term (the couplings significant above `NEGLIGIBLE_COUPLING` of the diagonal's
-        geometric mean) and the shear and tension centres (significant above that fraction of the chord)."""
+        geometric mean) and the shear and tension centres (significant above that fraction of the chord).
+        """
         finest = np.asarray(levels[-1]["stiffness"])
         diagonal = np.sqrt(np.abs(np.outer(np.diag(finest), np.diag(finest))))
         series = {}
@@ -129,7 +131,8 @@ class SectionConvergence:
         self, setup: CaseSetup, levels: list[dict[str, Any]], quantities: dict[str, dict[str, Any]]
     ) -> dict[str, Any]:
         """The study's record: each quantity also with its relative change to the finest level, and the
-        coarsest level whose significant quantities are all within `CONVERGED_TOLERANCE` of the finest."""
+        coarsest level whose significant quantities are all within `CONVERGED_TOLERANCE` of the finest.
+        """
         for quantity in quantities.values():
             values = np.asarray(quantity["values"])
             quantity["relative_change_to_finest"] = (
@@ -225,7 +228,8 @@ def format_convergence(record: dict[str, Any]) -> str:
 
 def recording_layout(record: dict[str, Any]) -> ConvergenceLayout:
     """How `foilfsi.recording.record_convergence` shows the study: against the skin element size, the
-    stiffness diagonal, the coupling terms and the centres in three plots, the levels table."""
+    stiffness diagonal, the coupling terms and the centres in three plots, the levels table.
+    """
     names = {f"K{i}{i}": f"K{i}{i} {label}" for i, label in enumerate(("EA", "GA2", "GA3", "GJ", "EI2", "EI3"), 1)}
     coupling_terms = {name: name for name, i, j in _term_names() if i != j}
     coupling_terms["K45"] = "K45 (bend-twist)"

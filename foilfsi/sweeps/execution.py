@@ -87,7 +87,9 @@ class CaseFunction(Protocol):
     ``recording`` is where the function may write the case's rerun recording (atomically).
     """
 
-    def __call__(self, case: SweepCase, recording: Path) -> Mapping[str, Any]: ...
+    def __call__(self, case: SweepCase, recording: Path) -> Mapping[str, Any]:
+        """Run one case, write its recording at ``recording``, return its JSON-ready record."""
+        ...
 
 
 # --- engines -------------------------------------------------------------------------------------
@@ -648,7 +650,8 @@ def _recover_stored_records(
     started_at: str,
 ) -> None:
     """Workers store their records themselves: after an interrupt, some finished cases were stored but not
-    yet reported to this client. Take those (finished, or of this run) into ``records``."""
+    yet reported to this client. Take those (finished, or of this run) into ``records``.
+    """
     for index, (case, key) in enumerate(zip(cases, keys, strict=True)):
         if records[index] is None:
             stored = read_record(record_path(out_dir, case.name))

@@ -151,7 +151,8 @@ class StructureComparison:
 
     def as_record(self, *, with_models: bool = True) -> dict[str, Any]:
         """The ``structure.<load>`` entry of compare.json (``spanwise`` and each model's ``records`` with
-        ``with_models``)."""
+        ``with_models``).
+        """
         record = {
             "station_y_m": self.station_y,
             "values": {
@@ -302,7 +303,8 @@ class FsiRow:
     @property
     def differences_over_largest_response(self) -> dict[str, float]:
         """(1D - 3D) / max |3D| over the sweep: near the angle of zero response the plain relative difference
-        divides by almost nothing."""
+        divides by almost nothing.
+        """
         w_scale, twist_scale = self.largest_response
         return {
             "vertical_displacement": _ratio_or_nan(
@@ -361,7 +363,7 @@ class FsiComparison:
 
     @property
     def bend_twist_ratios(self) -> PerModel[float]:
-        """beta of each model, deg/m (nan when the sweep cannot define it)."""
+        """Beta of each model, deg/m (nan when the sweep cannot define it)."""
         return self.fits.mapped(lambda fit: math.nan if fit is None else fit.ratio_deg_per_m)
 
     @property

@@ -119,7 +119,8 @@ class ModelCache:
         self, setup: CaseSetup, kind: StructuralModelKind, fluid: Any, level: MeshLevel
     ) -> HydrofoilStructure:
         """The case's model prepared for coupling (cached per case, model and level: the foil-frame panel
-        mesh, hence the transfers, does not depend on the angle)."""
+        mesh, hence the transfers, does not depend on the angle).
+        """
         key = (setup.name, kind, level)
         if key not in self._prepared:
             self._prepared[key] = family(kind).prepared(setup, self.built(setup, kind, level), fluid, level)

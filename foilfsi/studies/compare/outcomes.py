@@ -236,7 +236,8 @@ class FsiOutcome:
     @property
     def loop_time(self) -> float:
         """The coupled loop and the reference state, s: what both models do alike (the panel method's
-        preparation, shared at one angle, and the beam-only Archimede solve are left out)."""
+        preparation, shared at one angle, and the beam-only Archimede solve are left out).
+        """
         return float(self.result.time_s["coupling_total"]) + float(self.result.time_s["reference"])
 
     def as_record(self) -> dict[str, Any]:

@@ -144,7 +144,8 @@ def log_model_fields(
     pressure_range: tuple[float, float] = (-1.0, 1.0),
 ) -> None:
     """Log a model's surface (topology once) and centreline; with ``flow_prefix`` also the panels'
-    pressure, at every kept FSI iteration (on the ``iteration`` timeline) or once."""
+    pressure, at every kept FSI iteration (on the ``iteration`` timeline) or once.
+    """
     color = recording.MODEL_COLORS[kind.value]
     snapshots = list(fields.iterations) if (fields.iterations and not static) else [(None, fields)]
     surface_entity = f"{prefix}/{family(kind).surface_name}"
@@ -239,7 +240,8 @@ def _log_histories(stream: Any, outcomes: CaseOutcomes) -> None:
 
 def _log_featured(stream: Any, featured: dict[StructuralModelKind, FsiOutcome]) -> None:
     """The featured angle's fields: every iteration's structure and pressure, the converged spanwise
-    curves (absolute: flow, weight and buoyancy) and the last free surface."""
+    curves (absolute: flow, weight and buoyancy) and the last free surface.
+    """
     value_range = displacement_range(run.fields for run in featured.values())
     pressure_range = _face_range(run.fields.pressure for run in featured.values())
     elevation_range = _face_range(run.fields.free_surface for run in featured.values())

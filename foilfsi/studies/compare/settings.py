@@ -125,7 +125,8 @@ def compare_settings(
 def coarse_flow(setup: CaseSetup) -> CaseSetup:
     """The setup with half the foil's panels (chordwise and spanwise) and half the free surface's spanwise
     panels; the streamwise free-surface panels are kept, since they resolve the waves (20 panels per
-    wavelength at 0.8 m/s, paper §3.1)."""
+    wavelength at 0.8 m/s, paper §3.1).
+    """
     bem, free = setup.bem, setup.free_surface
     chordwise = max(8, 2 * round(bem.chordwise_panels / 4))
     return setup.replaced(
