@@ -10,6 +10,8 @@ Beam workflow (seed paper §3.3, §3.4.2)::
     solution = solve(model, loads, BeamSettings())     # or solve_linear / solve_nonlinear
     station = station_motion(solution, case.station_y, point)
     moved = displaced_points(solution, surface_points)
+
+Example: docs/examples/cantilever_beam.py (a Timoshenko cantilever, linear and geometrically exact).
 """
 
 from beam1d.bend_twist import BendTwistRatio, bend_twist_ratio

@@ -15,6 +15,7 @@ Typical use::
     result = solver.solve(deformed_flow_vertices)     # FSI iteration: re-uses the LU as preconditioner
 
 Depends on `hydrofoil` only (never on beam1d, fem3d or coupling).
+Example: docs/examples/sphere_panel_method.py (a sphere in a uniform stream against potential flow).
 """
 
 from bem.export import write_vtu

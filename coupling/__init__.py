@@ -10,6 +10,7 @@ Coupling layers: `coupling.interfaces` (protocols and the data crossing them) ->
 relaxation; the convergence criterion and the divergence monitor, over the iterates of
 `coupling.secants` and the records of `coupling.records`) -> `coupling.loop` (the partitioned
 iteration) -> `coupling.fsi` (reference state and coupled run).
+Example: docs/examples/fsi_validation_case.py (one run at the seed paper's validation condition).
 """
 
 from coupling.acceleration import Acceleration, AitkenRelaxation, ConstantRelaxation, InterfaceQuasiNewton

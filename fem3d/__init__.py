@@ -14,6 +14,8 @@ The coupling passes pressures per wetted face (``model.wetted_faces`` on ``model
 
     f = model.pressure_load(pressure) + model.gravity_load(condition) + model.buoyancy_load(condition)
     u = model.solve(f).skin_displacements           # (n_skin, 3) at model.wetted_points
+
+Example: docs/examples/tip_force_3d.py (the default foil under a tip force, beside the 1D beam).
 """
 
 from fem3d.foam import CORE_MATERIAL_AXES, FoamSpace, core_stiffness, foam_body_force, foam_space, foam_stiffness

@@ -6,6 +6,7 @@ solve). `bend_twist_corrected` applies the case's K45 factor; `end_compliance` (
 the warping restraint of a clamp, from the section extruded into a prism. Lower level: `mesh_section` and
 `analyze_mesh` for hand-made meshes (`SectionMesh`). Before meshing, `estimate_section_analysis` and
 `estimate_end_compliance` say what the analysis and the clamp's prism would cost (`foiltools.machine`).
+Example: docs/examples/section_box_beam.py (a box beam against Bredt-Batho and the thin-walled closed form).
 """
 
 from beam1d.section.analysis import analyze, bend_twist_corrected, case_end_compliance, case_section_properties
