@@ -16,7 +16,7 @@ Example: docs/examples/cantilever_beam.py (a Timoshenko cantilever, linear and g
 
 from beam1d.bend_twist import BendTwistRatio, bend_twist_ratio
 from beam1d.elements import linear_stiffness
-from beam1d.from_case import beam_from_case, mid_chord_point, scaled_bend_twist
+from beam1d.from_case import beam_from_case, scaled_bend_twist
 from beam1d.loads import (
     BeamLoads,
     linked_point_forces,
@@ -51,7 +51,6 @@ __all__ = [
     "foil_surface_grid",
     "linear_stiffness",
     "linked_point_forces",
-    "mid_chord_point",
     "named_loads",
     "nodal_loads",
     "project_onto_reference_line",

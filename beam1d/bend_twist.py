@@ -15,7 +15,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from beam1d.from_case import mid_chord_point
 from beam1d.loads import named_loads
 from beam1d.model import BeamModel
 from beam1d.reconstruction import station_motion
@@ -92,7 +91,7 @@ def bend_twist_ratio(
     if len(set(values)) < 2:
         raise InputError("forces", f"expected at least two distinct tip forces, got {forces!r}")
     y = case.station_y if station_y is None else float(station_y)
-    point = mid_chord_point(case, y)
+    point = case.foil.chord_midpoint(y)
     displacements, twists = [], []
     for force in values:
         load = LoadCase(LoadKind.TIP_FORCE, force, chord_fraction)

@@ -21,14 +21,9 @@ from foiltools.errors import InputError
 from hydrofoil.case import Case
 from hydrofoil.properties import section_summary
 
-__all__ = ["beam_from_case", "mid_chord_point", "scaled_bend_twist"]
+__all__ = ["beam_from_case", "scaled_bend_twist"]
 
 FloatArray = NDArray[np.float64]
-
-
-def mid_chord_point(case: Case, y: float) -> FloatArray:
-    """The mid-chord point on the chord line of the section at span station y, foil frame (3,), m."""
-    return case.foil.chord_midpoint(y)
 
 
 def scaled_bend_twist(model: BeamModel, factor: float) -> BeamModel:

@@ -57,7 +57,7 @@ def _accuracy_cases(report: BenchmarkReport) -> None:
 def main(argv: list[str] | None = None) -> dict:
     """Run the benchmark and print the JSON contract."""
     arguments = parse_arguments("1D beam: accuracy and 50-element nonlinear solve time", argv)
-    from beam1d import beam_from_case, mid_chord_point, named_loads, solve_linear, solve_nonlinear, station_motion
+    from beam1d import beam_from_case, named_loads, solve_linear, solve_nonlinear, station_motion
     from beam1d.bend_twist import bend_twist_ratio
     from beam1d.section import analyze, section_from_case
 
@@ -77,8 +77,8 @@ def main(argv: list[str] | None = None) -> dict:
         lambda: solve_nonlinear(model, loads, load_steps=setup.beam.load_steps), repeats
     )
     linear_time, linear = _best_time(lambda: solve_linear(model, loads), repeats)
-    station_nonlinear = station_motion(nonlinear, case.station_y, mid_chord_point(case, case.station_y))
-    station_linear = station_motion(linear, case.station_y, mid_chord_point(case, case.station_y))
+    station_nonlinear = station_motion(nonlinear, case.station_y, case.foil.chord_midpoint(case.station_y))
+    station_linear = station_motion(linear, case.station_y, case.foil.chord_midpoint(case.station_y))
     ratio = bend_twist_ratio(model, case, settings=setup.beam)
     report.add_case("reference_station_vertical_displacement", station_nonlinear.vertical_displacement, None, "m")
     report.add_case("reference_station_twist", station_nonlinear.twist_deg, None, "deg")

@@ -135,7 +135,7 @@ def clamp_variant(coarsening: float, length: float, n_elements: int, first_eleme
     """Station response drop from the restrained-warping clamp with one prism (run in a child process)."""
     import dataclasses
 
-    from beam1d import beam_from_case, mid_chord_point, named_loads, solve_linear, station_motion
+    from beam1d import beam_from_case, named_loads, solve_linear, station_motion
     from beam1d.section import PrismSettings, analyze, end_compliance, mesh_section, section_from_case
     from beam1d.settings import BeamClamp
     from foilfsi.setup import load_setup
@@ -149,7 +149,7 @@ def clamp_variant(coarsening: float, length: float, n_elements: int, first_eleme
     start = time.perf_counter()
     restraint = end_compliance(mesh, PrismSettings(length, n_elements, first_element))
     elapsed = time.perf_counter() - start
-    point = mid_chord_point(case, case.station_y)
+    point = case.foil.chord_midpoint(case.station_y)
     responses = []
     for clamp in (BeamClamp.FREE_WARPING, BeamClamp.RESTRAINED_WARPING):
         beam = beam_from_case(

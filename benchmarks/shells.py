@@ -121,7 +121,7 @@ def laminated(report: BenchmarkReport) -> dict[str, Any]:
 
 def foil_skin_vs_beam(report: BenchmarkReport) -> dict[str, Any]:
     """The default foil's skin alone under tip-force:1@0.25 against the beam of its section analysis."""
-    from beam1d import beam_from_case, mid_chord_point, named_loads, solve_linear, station_motion
+    from beam1d import beam_from_case, named_loads, solve_linear, station_motion
     from beam1d.section import analyze, section_from_case
     from fem3d.shells import rigid_link, rigid_motion_fit
     from fem3d.shells.problems import foil_skin_mesh
@@ -157,8 +157,8 @@ def foil_skin_vs_beam(report: BenchmarkReport) -> dict[str, Any]:
         ):
             y = float(skin.stations[index])
             motion = rigid_motion_fit(skin.mesh, displacement, skin.rings[index], skin.ring_weights)
-            reference = station_motion(beam, y, mid_chord_point(case, y))
-            deflection = float(motion.displacement_at(mid_chord_point(case, y))[2])
+            reference = station_motion(beam, y, case.foil.chord_midpoint(y))
+            deflection = float(motion.displacement_at(case.foil.chord_midpoint(y))[2])
             twist = float(motion.rotation[1])
             rows.append(
                 {

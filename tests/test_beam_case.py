@@ -11,7 +11,6 @@ from beam1d import (
     beam_from_case,
     bend_twist_ratio,
     linear_stiffness,
-    mid_chord_point,
     named_loads,
     solve,
     solve_linear,
@@ -53,7 +52,7 @@ def test_reference_load_bends_the_foil_up_and_twists_it_nose_up(case, section, e
     model = beam_from_case(case, sections=section, end_compliance=end_compliance)
     loads = named_loads(model, case, parse_load("reference"))
     assert loads.resultant(model)[2] == pytest.approx(net_upward_force(case), rel=0.01)
-    point = mid_chord_point(case, case.station_y)
+    point = case.foil.chord_midpoint(case.station_y)
     coupled = station_motion(solve(model, loads, BeamSettings()), case.station_y, point)
     assert coupled.vertical_displacement > 0.0
     assert coupled.twist > 0.0
@@ -92,7 +91,7 @@ def test_bend_twist_ratio_equals_the_coupled_closed_form(case, section) -> None:
     xi = (y - node_y[element]) / (node_y[element + 1] - node_y[element])
     stations = np.array([node_y[element], node_y[element + 1], y])
     displacement, rotation = closed_form_cantilever(compliance, span, stations, force, np.cross(arm, force))
-    offset = mid_chord_point(case, y) - np.array([center[0], y, center[1]])
+    offset = case.foil.chord_midpoint(y) - np.array([center[0], y, center[1]])
 
     def ratio_of(u, theta):
         return np.degrees(theta[1]) / (u[2] + np.cross(theta, offset)[2])
@@ -141,7 +140,7 @@ def test_cli_structure_1d_record(case, section, end_compliance, capsys, tmp_path
     direct = station_motion(
         solve(model, named_loads(model, case, parse_load("tip-force:10@0.25")), BeamSettings()),
         case.station_y,
-        mid_chord_point(case, case.station_y),
+        case.foil.chord_midpoint(case.station_y),
     )
     assert record["station"]["vertical_displacement_m"] == pytest.approx(direct.vertical_displacement, rel=4 * EPS)
     assert record["station"]["twist_deg"] == pytest.approx(direct.twist_deg, rel=4 * EPS)

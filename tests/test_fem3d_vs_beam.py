@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import pytest
 
-from beam1d import beam_from_case, mid_chord_point, named_loads, solve, station_motion
+from beam1d import beam_from_case, named_loads, solve, station_motion
 from beam1d.settings import BeamClamp, BeamSettings
 from fem3d import build_foil_model
 from fem3d.settings import MeshLevel, RootClamp
@@ -41,7 +41,7 @@ def _beam_stations(case, clamp: BeamClamp) -> dict:
     out = {}
     for name in LOADS:
         solution = solve(beam, named_loads(beam, case, parse_load(name)), linear)
-        station = station_motion(solution, case.station_y, mid_chord_point(case, case.station_y))
+        station = station_motion(solution, case.station_y, case.foil.chord_midpoint(case.station_y))
         out[name] = (station.vertical_displacement, station.twist_deg)
     return out
 

@@ -19,7 +19,6 @@ import pytest
 from beam1d import (
     beam_from_case,
     linear_stiffness,
-    mid_chord_point,
     named_loads,
     solve_linear,
     solve_nonlinear,
@@ -175,7 +174,7 @@ def test_default_foil_clamp_stiffens_by_about_five_percent(case) -> None:
     assert np.all(np.linalg.eigvalsh(0.5 * (beam.root_compliance[3:, 3:] + beam.root_compliance[3:, 3:].T)) < 0)
     classical = beam_from_case(case, free)
     assert not np.any(classical.root_compliance)
-    point = mid_chord_point(case, case.station_y)
+    point = case.foil.chord_midpoint(case.station_y)
     loads = named_loads(beam, case, parse_load("reference"))
     held = station_motion(solve_linear(beam, loads), case.station_y, point)
     beam_theory = station_motion(solve_linear(classical, loads), case.station_y, point)

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from beam1d import beam_from_case, mid_chord_point, named_loads, solve_linear, tip_motion
+from beam1d import beam_from_case, named_loads, solve_linear, tip_motion
 from beam1d.section import analyze, section_from_case
 from beam1d.settings import BeamClamp, BeamSettings, SectionMeshSettings
 from fem3d.shells import (
@@ -50,7 +50,7 @@ def beam_tip():
     model = beam_from_case(skin_only, BeamSettings(clamp=BeamClamp.FREE_WARPING), sections=section, k45_scale=1.0)
     loads = named_loads(model, skin_only, parse_load(f"tip-force:1@{CHORD_FRACTION}"))
     span = case.foil.span
-    response = tip_motion(solve_linear(model, loads), mid_chord_point(case, span))
+    response = tip_motion(solve_linear(model, loads), case.foil.chord_midpoint(span))
     return case, response
 
 
@@ -73,7 +73,7 @@ def test_foil_skin_tip_force_against_section_beam(beam_tip, shape: CellShape) ->
     root = (6 * skin.rings[0][:, None] + np.arange(6)).ravel()
     displacement = link.expand(solve_static(reduced_matrix, reduced_load, link.reduced_dofs(root)))
     tip = rigid_motion_fit(mesh, displacement, skin.rings[-1], skin.ring_weights)
-    deflection = tip.displacement_at(mid_chord_point(case, span))[2]
+    deflection = tip.displacement_at(case.foil.chord_midpoint(span))[2]
     twist = tip.rotation[1]
     assert beam.vertical_displacement > 0.0 and beam.twist > 0.0  # the -30 deg lay-up twists nose-up
     assert abs(deflection / beam.vertical_displacement - 1.0) < 0.03
