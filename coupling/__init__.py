@@ -22,6 +22,7 @@ from coupling.fsi import FsiResult, loads_at_rest, run_fsi
 from coupling.interfaces import (
     FluidLoads,
     FluidModel,
+    HydrofoilFluid,
     HydrofoilStructure,
     StationMotion,
     StructuralModel,
@@ -54,6 +55,7 @@ __all__ = [
     "FluidModel",
     "Foil3dStructure",
     "FsiResult",
+    "HydrofoilFluid",
     "HydrofoilStructure",
     "InterfaceQuasiNewton",
     "IterationRecord",

@@ -31,7 +31,7 @@ import numpy as np
 from coupling.interfaces import (
     FloatArray,
     FluidLoads,
-    FluidModel,
+    HydrofoilFluid,
     HydrofoilStructure,
     StationMotion,
     StructuralModelKind,
@@ -185,7 +185,7 @@ class FsiResult:
         }
 
 
-def loads_at_rest(fluid: Any) -> FluidLoads:
+def loads_at_rest(fluid: HydrofoilFluid) -> FluidLoads:
     """Zero fluid loads on the undeformed mesh of ``fluid``: the no-flow reference solve's input."""
     vertices = fluid.reference_vertices
     centers = fluid.reference_centers
@@ -207,7 +207,7 @@ def _settings_record(settings: CouplingSettings) -> dict[str, Any]:
 def run_fsi(
     case: Case,
     structure: HydrofoilStructure,
-    fluid: FluidModel,
+    fluid: HydrofoilFluid,
     settings: CouplingSettings,
     *,
     archimede: bool = True,

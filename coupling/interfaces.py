@@ -19,7 +19,7 @@ from __future__ import annotations
 import enum
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -31,7 +31,9 @@ __all__ = [
     "FloatArray",
     "FluidLoads",
     "FluidModel",
+    "HydrofoilFluid",
     "HydrofoilStructure",
+    "StateT",
     "StationMotion",
     "StructuralModel",
     "StructuralModelKind",
@@ -153,33 +155,39 @@ class StructuralModelKind(enum.Enum):
     FOIL3D = "3d"
 
 
+#: The solved state of one structural model (its `StructuralState`): each model reads its own states.
+StateT = TypeVar("StateT", bound=StructuralState)
+
+
 @runtime_checkable
-class StructuralModel(Protocol):
+class StructuralModel(Protocol[StateT]):
     """A structural model prepared for coupling (1D beam or 3D foil, with its transfers): what the loop needs.
 
-    Implementations always solve on the **undeformed** structure (paper §3.4: each structural
-    computation begins from the undeformed mesh) and carry the fluid loads back to it themselves.
+    Generic in the model's solved state (`StateT`): `solve` returns it, `displaced` and
+    `station_motion` read it. Implementations always solve on the **undeformed** structure (paper
+    §3.4: each structural computation begins from the undeformed mesh) and carry the fluid loads back
+    to it themselves.
     """
 
     def wetted_points(self) -> FloatArray:
         """Undeformed points (n, 3) of the wetted surface that receive the fluid loads, m."""
         ...
 
-    def solve(self, loads: FluidLoads) -> StructuralState:
+    def solve(self, loads: FluidLoads) -> StateT:
         """Solve under the fluid loads (plus the model's own gravity and buoyancy, if any)."""
         ...
 
-    def displaced(self, state: StructuralState, points: FloatArray) -> FloatArray:
+    def displaced(self, state: StateT, points: FloatArray) -> FloatArray:
         """Positions (n, 3) of undeformed foil-frame points moved with the solved structure, m."""
         ...
 
-    def station_motion(self, state: StructuralState, y: float) -> StationMotion:
+    def station_motion(self, state: StateT, y: float) -> StationMotion:
         """Vertical displacement and twist of the section at span station y (m)."""
         ...
 
 
 @runtime_checkable
-class HydrofoilStructure(StructuralModel, Protocol):
+class HydrofoilStructure(StructuralModel[StateT], Protocol[StateT]):
     """A hydrofoil's structural model for a coupled run (`coupling.fsi.run_fsi`): the loop's protocol plus
     what the run reports and the weight and buoyancy it adds for each condition.
     """
@@ -199,7 +207,7 @@ class HydrofoilStructure(StructuralModel, Protocol):
         """What preparing the model for coupling took (building, meshing, transfers), s."""
         ...
 
-    def with_weight_and_buoyancy(self, condition: Any, water: Any) -> HydrofoilStructure:
+    def with_weight_and_buoyancy(self, condition: Any, water: Any) -> HydrofoilStructure[StateT]:
         """The model with its weight and buoyancy at a flow condition's angle and depth (speed unused)."""
         ...
 
@@ -215,4 +223,26 @@ class FluidModel(Protocol):
 
     def solve(self, vertices: FloatArray) -> FluidLoads:
         """Loads on the surface with its vertices moved to ``vertices`` (n_vertices, 3)."""
+        ...
+
+
+@runtime_checkable
+class HydrofoilFluid(FluidModel, Protocol):
+    """A fluid model for a coupled run of a hydrofoil (`coupling.fsi.run_fsi`): the loop's protocol plus the
+    condition it solves and the undeformed panels' geometry, which the no-flow reference state loads.
+    """
+
+    @property
+    def condition(self) -> Any:
+        """The flow condition (speed, angle of attack, depth), a `hydrofoil.FlowCondition`."""
+        ...
+
+    @property
+    def reference_centers(self) -> FloatArray:
+        """Undeformed panel centres (n_panels, 3), foil frame, m."""
+        ...
+
+    @property
+    def reference_area_vectors(self) -> FloatArray:
+        """Undeformed panel area vectors (n_panels, 3), foil frame, m^2."""
         ...

@@ -17,7 +17,7 @@ import dataclasses
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -122,7 +122,8 @@ def prepared_structure(
             setup = setup.replaced(beam=dataclasses.replace(setup.beam, k45_scale=k45_scale))
         model = family(kind).build(setup, level)
     structure = family(kind).prepared(setup, model, fluid, level)
-    return dataclasses.replace(structure, time_s={**model.time_s, **structure.time_s})
+    # every prepared structure of coupling.adapters is a frozen dataclass with a time_s field
+    return dataclasses.replace(cast(Any, structure), time_s={**model.time_s, **structure.time_s})
 
 
 def run_fsi(

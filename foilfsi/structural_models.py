@@ -165,22 +165,22 @@ class StructureResult:
 
 
 class StructuralModelFamily(Protocol):
-    """What the application does with a structural model, whichever it is.
+    """What the application does with a structural model, whichever it is."""
 
-    Attributes
-    ----------
-    kind
-        The model.
-    title
-        Its name in tables, legends and views.
-    surface_name
-        The entity name of its surface in the recordings (the 3D ``skin``, the beam's reconstructed
-        ``surface``).
-    """
+    @property
+    def kind(self) -> StructuralModelKind:
+        """The model."""
+        ...
 
-    kind: StructuralModelKind
-    title: str
-    surface_name: str
+    @property
+    def title(self) -> str:
+        """Its name in tables, legends and views."""
+        ...
+
+    @property
+    def surface_name(self) -> str:
+        """The entity name of its surface in the recordings (the 3D ``skin``, the beam's ``surface``)."""
+        ...
 
     def build(self, setup: CaseSetup, level: MeshLevel, *, sections: Any = None) -> Built:
         """Build the model of a setup (the beam from its section analysis, the 3D model meshed,
@@ -189,7 +189,13 @@ class StructuralModelFamily(Protocol):
         ...
 
     def structure_result(
-        self, setup: CaseSetup, built: Built, load: LoadCase, *, vtu: str | Path | None, bend_twist: bool
+        self,
+        setup: CaseSetup,
+        built: Built,
+        load: LoadCase,
+        *,
+        vtu: str | Path | None = None,
+        bend_twist: bool = False,
     ) -> tuple[StructureResult, Any]:
         """Solve under a named load: the result and the solved state (for `spanwise` and `fields`)."""
         ...
@@ -300,7 +306,7 @@ class BeamFamily:
             station_y=float(case.station_y),
             station_vertical_displacement=station.vertical_displacement,
             station_twist_deg=station.twist_deg,
-            tip_displacement=tuple(float(v) for v in tip.displacement),
+            tip_displacement=(float(tip.displacement[0]), float(tip.displacement[1]), float(tip.displacement[2])),
             tip_twist_deg=tip.twist_deg,
             n_dofs=len(model.free_dofs),
             time_s=times,
@@ -425,7 +431,9 @@ class FoilFamily:
         timer = Timer()
         with timer("build"):
             model = build_foil_model(setup.case, settings=setup.fem3d, level=level)
-        times = {key: float(model.times[key]) for key in ("mesh", "assemble", "factorize") if key in model.times}
+        times: dict[str, float] = {
+            key: float(model.times[key]) for key in ("mesh", "assemble", "factorize") if key in model.times
+        }
         times["build"] = timer.times["build"]
         return Built(model, times)
 
@@ -468,7 +476,7 @@ class FoilFamily:
             station_y=float(station.y),
             station_vertical_displacement=station.vertical_displacement,
             station_twist_deg=station.twist_deg,
-            tip_displacement=tuple(float(v) for v in tip.displacement),
+            tip_displacement=(float(tip.displacement[0]), float(tip.displacement[1]), float(tip.displacement[2])),
             tip_twist_deg=tip.twist_deg,
             n_dofs=int(model.n_dofs),
             time_s=times,

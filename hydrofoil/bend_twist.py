@@ -9,10 +9,10 @@ the one every model and study of foilfsi uses.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from foiltools.errors import InputError
 
@@ -50,7 +50,7 @@ class BendTwistFit:
         }
 
 
-def fit_bend_twist(vertical_displacements_m: Sequence[float], twists_deg: Sequence[float]) -> BendTwistFit:
+def fit_bend_twist(vertical_displacements_m: ArrayLike, twists_deg: ArrayLike) -> BendTwistFit:
     """Fit the bend-twist line to station responses: minimise sum (t_i - beta w_i - c)^2.
 
     Parameters

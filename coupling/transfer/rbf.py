@@ -34,6 +34,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 import scipy.linalg
 import scipy.sparse as sparse
+from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 from scipy.special import xlogy
 
@@ -42,6 +43,8 @@ from coupling.transfer.linear import LinearTransfer
 from foiltools.errors import InputError
 
 __all__ = ["RadialBasisTransfer", "RadialKernel", "ThinPlateSpline", "WendlandC2"]
+
+BoolArray = NDArray[np.bool_]
 
 # Global interpolants above this many donors would need a dense (n x n) solve per preparation.
 _MAX_GLOBAL_DONORS = 4000
@@ -216,7 +219,7 @@ class RadialBasisTransfer:
         )
         return LinearTransfer(matrix)
 
-    def _local_chunk(self, neighbourhoods: FloatArray, receivers: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def _local_chunk(self, neighbourhoods: FloatArray, receivers: FloatArray) -> tuple[FloatArray, BoolArray]:
         """Weights (m, k) of m receivers (m, 3) over their neighbourhoods (m, k, 3), and which were solvable."""
         m, k, _ = neighbourhoods.shape
         shift = neighbourhoods.mean(axis=1, keepdims=True)
@@ -232,7 +235,9 @@ class RadialBasisTransfer:
         phi = self.kernel(pairwise)
         phi_receiver = self.kernel(np.linalg.norm(neighbourhoods - receivers[:, None, :], axis=-1))
         if not self.polynomial:
-            return np.linalg.solve(phi, phi_receiver[..., None])[..., 0], np.ones(m, dtype=bool)
+            return np.asarray(np.linalg.solve(phi, phi_receiver[..., None])[..., 0], dtype=float), np.ones(
+                m, dtype=bool
+            )
         scale = np.ptp(neighbourhoods, axis=1, keepdims=True).max(axis=2, keepdims=True)
         p_donors = np.concatenate([np.ones((m, k, 1)), centred / scale], axis=2)
         p_receiver = np.concatenate([np.ones((m, 1)), (receivers - shift[:, 0]) / scale[:, 0]], axis=1)
@@ -259,7 +264,7 @@ def _shift_and_scale(points: FloatArray) -> tuple[FloatArray, FloatArray]:
     return shift, np.full(3, scale)
 
 
-def _unisolvent(polynomial_rows: FloatArray) -> FloatArray:
+def _unisolvent(polynomial_rows: FloatArray) -> BoolArray:
     """Whether donors determine a linear polynomial: rank 4 of their [1, x, y, z] rows (..., k, 4)."""
     singular = np.linalg.svd(polynomial_rows, compute_uv=False)
     return singular[..., -1] > 1e-8 * singular[..., 0]

@@ -125,21 +125,17 @@ def _inputs(args: argparse.Namespace, setup: Any) -> tuple[Any, Any, Any, Any]:
 def _solve_and_report(
     args: argparse.Namespace, setup: Any, condition: Any, kind: Any, level: Any, out: Path | None
 ) -> int:
-    from foilfsi.runs import run_fsi
+    from foilfsi.observers import ObservedFluid, ObservedStructure
+    from foilfsi.runs import prepared_fluid, prepared_structure, run_fsi
     from foiltools.errors import ConvergenceError
     from foiltools.files import write_json_atomically
+    from foiltools.timing import Timer
 
-    fluid = structure = None
-    if out is not None:  # keep what the recording needs: the fluid solves and the prepared structure
-        import time
-
-        from foilfsi.observers import ObservedFluid, ObservedStructure
-        from foilfsi.runs import prepared_fluid, prepared_structure
-
-        clock = time.perf_counter()
-        fluid = ObservedFluid(prepared_fluid(setup, condition))
-        fluid_time = time.perf_counter() - clock
-        structure = ObservedStructure(prepared_structure(setup, kind, fluid, level=level))
+    keep = out is not None  # keep what the recording needs: the fluid solves and the structural states
+    timer = Timer()
+    with timer("prepare_fluid"):
+        fluid = ObservedFluid(prepared_fluid(setup, condition), keep=keep)
+    structure = ObservedStructure(prepared_structure(setup, kind, fluid, level=level), keep=keep)
 
     def progress(record: Any) -> None:  # live, on stderr, so that --json output stays one object
         print(
@@ -167,14 +163,14 @@ def _solve_and_report(
             )
         raise
     record = result.as_dict()
+    # run_fsi prepared nothing itself: account the preparation as it would have (prepare_* keys)
+    extra = {**timer.times, **{f"prepare_{k}": v for k, v in structure.time_s.items()}}
+    record["time_s"] = {**record["time_s"], **extra, "total": record["time_s"]["total"] + sum(extra.values())}
     if out is not None:
         from foilfsi.observers import coupled_run_fields
         from foilfsi.provenance import case_record, software_versions
         from foilfsi.recording import record_fsi
 
-        # run_fsi prepared nothing itself: account the preparation as it would have (prepare_* keys)
-        extra = {"prepare_fluid": fluid_time, **{f"prepare_{k}": v for k, v in structure.time_s.items()}}
-        record["time_s"] = {**record["time_s"], **extra, "total": record["time_s"]["total"] + sum(extra.values())}
         write_json_atomically(out / f"fsi-{kind.value}.json", record)
         fields, _ = coupled_run_fields(setup, structure, fluid, result.iterations, level or setup.fem3d.level)
         record_fsi(

@@ -49,7 +49,7 @@ def read_component(path: str | Path, entity: str, component: str, *, static: boo
     stream = RrdReader(path).store().stream().filter(content=entity)
     if static is not None:
         stream = stream.filter(is_static=static)
-    found = []
+    found: list[Any] = []
     for chunk in stream.to_chunks():
         batch = chunk.to_record_batch()
         if component not in batch.schema.names:

@@ -160,7 +160,7 @@ def open_recording(
 
     target = Path(path)
     stream = rr.RecordingStream(f"{APPLICATION_ID}-{kind.value}", recording_id=recording_id)
-    if not stream.is_enabled():  # RERUN=off disables every stream: log nowhere, write nothing
+    if not stream.is_enabled():  # type: ignore[misc]  # RERUN=off disables every stream: log nowhere, write nothing
         try:
             yield stream
         finally:
@@ -352,7 +352,7 @@ def log_surface(
             vertex_positions=np.asarray(positions, dtype=np.float32),
             vertex_colors=colormap(values, value_range),
         ),
-        rr.AnyValues(**{quantity: values}),
+        rr.AnyValues(**{quantity: values}),  # type: ignore[arg-type]  # rerun types its keyword values as bool
         static=static,
     )
 
@@ -392,7 +392,7 @@ def log_face_field(
     stream.log(
         entity,
         rr.Mesh3D.from_fields(vertex_positions=corners, vertex_colors=colours),
-        rr.AnyValues(**{quantity: values}),
+        rr.AnyValues(**{quantity: values}),  # type: ignore[arg-type]  # rerun types its keyword values as bool
         static=static,
     )
 

@@ -52,7 +52,15 @@ class QuantitySeries:
 class ConvergencePlan(Protocol):
     """What one mesh-convergence study is."""
 
-    name: str
+    @property
+    def name(self) -> str:
+        """The study's name: ``section``, ``fem3d`` or ``bem`` (its files' stem)."""
+        ...
+
+    @property
+    def figure_size(self) -> tuple[float, float]:
+        """The figure's size, inches."""
+        ...
 
     def levels(self, setup: CaseSetup) -> Sequence[Any]:
         """The levels, coarsest first (at least three)."""
@@ -79,8 +87,6 @@ class ConvergencePlan(Protocol):
     def draw(self, figure: Any, record: Mapping[str, Any]) -> None:
         """Draw the study's figure."""
         ...
-
-    figure_size: tuple[float, float]
 
 
 def grid_studies(sizes: Sequence[float], series: Mapping[str, QuantitySeries]) -> dict[str, dict[str, Any]]:

@@ -293,7 +293,7 @@ def with_layup_angle(case: Case, angle_deg: float) -> Case:
 def sweep_cases(sweep: Sweep) -> tuple[SweepCase, ...]:
     """The independent cases, in the order lay-up angle, speed, depth ratio, angle of attack."""
     layups: tuple[float | None, ...] = (None,) if sweep.layup_angles_deg is None else sweep.layup_angles_deg
-    cases = []
+    cases: list[SweepCase] = []
     for layup in layups:
         setup = sweep.setup if layup is None else sweep.setup.replaced(case=with_layup_angle(sweep.setup.case, layup))
         for speed in sweep.speeds:

@@ -34,7 +34,7 @@ import threading
 import time
 import traceback
 import uuid
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Generator, Iterator, Mapping, Sequence
 from contextlib import closing
 from dataclasses import dataclass
 from importlib import metadata
@@ -423,7 +423,9 @@ def _check_environment(client: Any, function: CaseFunction, address: str) -> Non
             ) from None
 
 
-def _results(engine: Engine, function: CaseFunction, tasks: _Tasks, out_dir: Path) -> Iterator[dict[str, Any]]:
+def _results(
+    engine: Engine, function: CaseFunction, tasks: _Tasks, out_dir: Path
+) -> Generator[dict[str, Any], None, None]:
     if isinstance(engine, SerialEngine):
         yield from _serial_results(function, tasks, out_dir)
         return

@@ -35,8 +35,8 @@ _prepared: collections.OrderedDict[str, tuple[Any, Any]] = collections.OrderedDi
 
 def _structure_key(case: SweepCase) -> str:
     """Hash of what the prepared structure depends on: the setup without its test matrix, and the model."""
-    physical = dataclasses.replace(case.case, source="", conditions=None)
-    content = canonical_form(case.setup.replaced(case=physical))
+    content = canonical_form(case.setup.replaced(case=dataclasses.replace(case.case, source="")))
+    del content["case"]["conditions"]  # the test matrix: the prepared structure does not depend on it
     text = json.dumps({"model": case.model.value, "case": content}, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 

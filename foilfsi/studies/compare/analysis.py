@@ -428,6 +428,19 @@ class FsiComparison:
         return record
 
 
+def _fsi_row(pair: PerModel[FsiOutcome], largest: tuple[float, float]) -> FsiRow:
+    return FsiRow(
+        alpha_deg=pair.beam.alpha_deg,
+        vertical_displacement=pair.mapped(lambda run: run.relative.vertical_displacement),
+        twist_deg=pair.mapped(lambda run: run.relative.twist_deg),
+        cl=pair.mapped(lambda run: run.result.cl),
+        iterations=pair.mapped(lambda run: run.result.iterations),
+        time_s=pair.mapped(lambda run: run.loop_time),
+        structure_time_s=pair.mapped(lambda run: run.timings.structure_only),
+        largest_response=largest,
+    )
+
+
 def compare_fsi(runs: PerModel[Mapping[float, FsiOutcome]]) -> FsiComparison:
     """Compare both models' coupled runs (by angle, deg)."""
     common = sorted(set(runs.beam) & set(runs.foil))
@@ -435,19 +448,7 @@ def compare_fsi(runs: PerModel[Mapping[float, FsiOutcome]]) -> FsiComparison:
         max((abs(runs.foil[alpha].relative.vertical_displacement) for alpha in common), default=math.nan),
         max((abs(runs.foil[alpha].relative.twist_deg) for alpha in common), default=math.nan),
     )
-    rows = tuple(
-        FsiRow(
-            alpha_deg=alpha,
-            vertical_displacement=PerModel.of(lambda kind, a=alpha: runs[kind][a].relative.vertical_displacement),
-            twist_deg=PerModel.of(lambda kind, a=alpha: runs[kind][a].relative.twist_deg),
-            cl=PerModel.of(lambda kind, a=alpha: runs[kind][a].result.cl),
-            iterations=PerModel.of(lambda kind, a=alpha: runs[kind][a].result.iterations),
-            time_s=PerModel.of(lambda kind, a=alpha: runs[kind][a].loop_time),
-            structure_time_s=PerModel.of(lambda kind, a=alpha: runs[kind][a].timings.structure_only),
-            largest_response=largest,
-        )
-        for alpha in common
-    )
+    rows = tuple(_fsi_row(PerModel(runs.beam[alpha], runs.foil[alpha]), largest) for alpha in common)
     setup = PerModel.of(lambda kind: runs[kind][common[0]].timings.structure_setup if common else math.nan)
     return FsiComparison(
         series=runs.mapped(FsiSeries.of),

@@ -162,7 +162,7 @@ def run_outcomes(
             if alpha not in _alphas(settings, kind):
                 continue
             with display.stage(f"{label}{kind.value.upper()} FSI at alpha = {alpha:+.1f} deg"):
-                outcome = cache.fsi_outcome(
+                run = cache.fsi_outcome(
                     flow_setup,
                     kind,
                     alpha,
@@ -171,8 +171,8 @@ def run_outcomes(
                     level,
                     keep_fields=featured_alpha is None or alpha == featured_alpha,
                 )
-                write_json_atomically(stages / f"fsi-{kind.value}-alpha{alpha:+.1f}.json", outcome.as_record())
-            fsi[kind][alpha] = outcome
+                write_json_atomically(stages / f"fsi-{kind.value}-alpha{alpha:+.1f}.json", run.as_record())
+            fsi[kind][alpha] = run
     return CaseOutcomes(section, structure, PerModel.of(fsi.__getitem__))
 
 

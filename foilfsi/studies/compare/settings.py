@@ -93,7 +93,7 @@ def compare_settings(
     top = max(all_alphas) if all_alphas else 4.0
     if quick:
         chosen_1d = tuple(a for a in all_alphas if a in (min(all_alphas), 0.0, top)) or all_alphas
-        chosen_3d = (0.0, top) if 0.0 in all_alphas else (top,)
+        chosen_3d: tuple[float, ...] = (0.0, top) if 0.0 in all_alphas else (top,)
         level = MeshLevel.COARSE
         budget = (
             "quick: 3D mesh 'coarse', half the foil's panels and half the free surface's spanwise panels; FSI at "

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from typing import Any
 
 from foilfsi.studies.suite.result import CaseResult, SuiteResult
 from foilfsi.studies.suite.verdict import GOOD_ENOUGH, MARGINAL
@@ -28,7 +29,7 @@ def _number(value: float, scale: float = 1.0, digits: int = 4) -> str:
     return f"{float(value) * scale:.{digits}g}" if math.isfinite(value) else "-"
 
 
-def _summary_row(r: Mapping[str, object]) -> str:
+def _summary_row(r: Mapping[str, Any]) -> str:
     return (
         f"| {r['case']} | {_percent(r['worst_station_displacement'])} | {_percent(r['worst_station_twist'])} | "
         f"{_percent(r['fsi_displacement'])} | {_percent(r['fsi_twist'])} | {_percent(r['fsi_cl'])} | "
