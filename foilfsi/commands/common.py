@@ -7,9 +7,13 @@ import json
 import sys
 from typing import Any
 
+from coupling.interfaces import StructuralModelKind
 from foiltools.files import to_jsonable
 
-__all__ = ["add_case_argument", "print_json"]
+__all__ = ["MODEL_WORDS", "add_case_argument", "print_json"]
+
+#: The words of ``--model``: the values of `coupling.interfaces.StructuralModelKind` (1d beam, 3d model).
+MODEL_WORDS = tuple(kind.value for kind in StructuralModelKind)
 
 
 def add_case_argument(parser: argparse.ArgumentParser) -> None:

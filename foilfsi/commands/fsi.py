@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from foilfsi.commands.common import add_case_argument, print_json
+from foilfsi.commands.common import MODEL_WORDS, add_case_argument, print_json
 
 __all__ = ["register", "run"]
 
@@ -23,7 +23,7 @@ __all__ = ["register", "run"]
 def register(subparsers: Any) -> None:
     """Add ``fsi``."""
     parser = subparsers.add_parser("fsi", help="coupled BEM / structure solution at one flow condition")
-    parser.add_argument("--model", required=True, choices=("1d", "3d"), help="1d equivalent beam or 3d FE")
+    parser.add_argument("--model", required=True, choices=MODEL_WORDS, help="1d equivalent beam or 3d FE")
     add_case_argument(parser)
     parser.add_argument(
         "--alpha", type=float, default=None, metavar="DEG", help="angle of attack (default: the case's largest)"

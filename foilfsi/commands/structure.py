@@ -13,17 +13,16 @@ import argparse
 import time
 from typing import Any
 
-from foilfsi.commands.common import add_case_argument, print_json
+from foilfsi.commands.common import MODEL_WORDS, add_case_argument, print_json
 
 __all__ = ["register", "run"]
 
-_MODEL_WORDS = ("1d", "3d")  # the values of coupling.interfaces.StructuralModelKind
 
 
 def register(subparsers: Any) -> None:
     """Add ``structure``."""
     parser = subparsers.add_parser("structure", help="structural response of the 1D or 3D model to a named load")
-    parser.add_argument("--model", required=True, choices=_MODEL_WORDS, help="1d equivalent beam or 3d FE")
+    parser.add_argument("--model", required=True, choices=MODEL_WORDS, help="1d equivalent beam or 3d FE")
     parser.add_argument(
         "--load",
         required=True,

@@ -13,7 +13,7 @@ import re
 import sys
 from typing import Any
 
-from foilfsi.commands.common import add_case_argument, print_json
+from foilfsi.commands.common import MODEL_WORDS, add_case_argument, print_json
 
 __all__ = ["load_case_function", "register", "run"]
 
@@ -34,7 +34,7 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--depth-ratio", metavar="LIST|A:B:STEP", help="depths of the mid-chord axis h/c (default: the case's)"
     )
-    parser.add_argument("--model", choices=("1d", "3d"), default="1d", help="structural model (default: 1d)")
+    parser.add_argument("--model", choices=MODEL_WORDS, default="1d", help="structural model (default: 1d)")
     parser.add_argument(
         "--layup-angle",
         metavar="LIST|A:B:STEP",

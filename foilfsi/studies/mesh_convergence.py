@@ -5,8 +5,8 @@ representative size and the series of its quantities; `run_mesh_convergence` sol
 (coarsest first), gives every significant quantity its observed order, Richardson extrapolation and
 grid convergence index (Roache 1994, Celik et al. 2008; `foiltools.gci`), and writes the record and the
 study's figure with one naming rule, ``NAME_convergence.json`` and ``NAME_convergence.png`` (atomic; the
-command adds ``NAME_convergence.rrd``). `draw_figure` is the one figure helper: a matplotlib `Figure`
-on the Agg canvas, without pyplot's global state.
+command adds ``NAME_convergence.rrd``). `draw_figure` draws the figure with the application's one figure
+helper (`foilfsi.figures`: no pyplot, no display).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from foilfsi.setup import CaseSetup
-from foiltools.files import atomic_path, write_json_atomically
+from foiltools.files import write_json_atomically
 from foiltools.gci import grid_convergence
 
 __all__ = [
@@ -109,17 +109,13 @@ def convergence_files(name: str, out: Path) -> dict[str, str]:
 
 
 def draw_figure(draw: Callable[[Any], None], path: Path, size: tuple[float, float], dpi: int = 120) -> Path:
-    """Draw into a new matplotlib `Figure` on the Agg canvas and save it as a PNG, atomically."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    """Draw into a new figure (`foilfsi.figures.new_figure`) and save it as a PNG, atomically."""
+    from foilfsi.figures import new_figure, save_png
 
-    figure = Figure(figsize=size)
-    FigureCanvasAgg(figure)
+    figure = new_figure(size)
     draw(figure)
     figure.tight_layout()
-    with atomic_path(path) as temporary:
-        figure.savefig(temporary, format="png", dpi=dpi)
-    return path
+    return save_png(figure, path, dpi=dpi)
 
 
 def run_mesh_convergence(plan: ConvergencePlan, setup: CaseSetup, out_dir: str | Path) -> dict[str, Any]:

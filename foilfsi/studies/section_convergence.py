@@ -17,7 +17,6 @@ The driver (`foilfsi.studies.mesh_convergence`) writes ``section_convergence.jso
 from __future__ import annotations
 
 import itertools
-import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -211,8 +210,8 @@ def format_convergence(record: dict[str, Any]) -> str:
         if not quantity["significant"]:
             continue
         changes = " ".join(f"{c:8.1e}" for c in quantity["relative_change_to_finest"][:-1])
-        order = quantity.get("observed_order", math.nan)
-        gci = quantity.get("gci_fine", math.nan)
+        # a significant quantity over three levels or more has its order and GCI (mesh_convergence.grid_studies)
+        order, gci = quantity["observed_order"], quantity["gci_fine"]
         label = MAIN_TERMS.get(name, ("", ""))[0]
         lines.append(
             f"  {name:<18s} {label:<5s} {quantity['values'][-1]:13.6g}   {changes:<30s} {order:6.2f}  {gci:9.2e}"

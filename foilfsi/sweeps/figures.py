@@ -27,7 +27,6 @@ from pathlib import Path
 from typing import Any
 
 from foilfsi.sweeps.definition import Sweep, SweepCase
-from foiltools.files import atomic_path
 
 __all__ = ["REFERENCE_ALPHA_DEG", "FigureData", "Quantity", "figure_data", "write_figures"]
 
@@ -189,12 +188,11 @@ def write_figures(
     figures = figure_data(sweep, cases, records)
     if not figures:
         return ()
-    # A bare Figure renders through Agg when saved as PNG, without pyplot or a display.
-    from matplotlib.figure import Figure
+    from foilfsi.figures import new_figure, save_png
 
     paths = []
     for data in figures:
-        figure = Figure(figsize=(5.0 * len(data.panels), 4.0), layout="constrained")
+        figure = new_figure((5.0 * len(data.panels), 4.0), layout="constrained")
         axes = figure.subplots(1, len(data.panels), squeeze=False)[0]
         for axis, (y_label, series) in zip(axes, data.panels, strict=True):
             for label, (x, y) in series.items():
@@ -204,8 +202,5 @@ def write_figures(
             axis.grid(True, alpha=0.3)
             axis.legend(fontsize="small")
         figure.suptitle(data.title, fontsize="medium")
-        target = Path(out_dir) / data.file_name
-        with atomic_path(target) as temporary:
-            figure.savefig(temporary, dpi=120, format="png")
-        paths.append(target)
+        paths.append(save_png(figure, Path(out_dir) / data.file_name))
     return tuple(paths)

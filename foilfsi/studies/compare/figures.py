@@ -2,7 +2,7 @@
 
 `write_figures` draws every figure of a `Comparison` (`Comparison.figure_records`). Each plotting
 function takes its JSON-ready record, so a figure can be redrawn from a finished ``compare.json``, and
-writes one PNG atomically. matplotlib is imported lazily with the Agg backend.
+writes one PNG atomically (`foilfsi.figures`: no pyplot, no display).
 
 - `plot_station_response` is the seed paper's Figure 15: twist and vertical displacement at the
   measurement station against alpha, relative to the no-flow reference state;
@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from foiltools.files import atomic_path
+from foilfsi.figures import new_figure, save_png
 
 if TYPE_CHECKING:
     from foilfsi.studies.compare.analysis import Comparison
@@ -46,26 +46,13 @@ _PAPER_STYLES = {"experiment": ("k", ":"), "abaqus_3d": ("#1f77b4", "--"), "abaq
 _PAPER_LABELS = {"experiment": "experiment", "abaqus_3d": "Abaqus 3D", "abaqus_1d": "Abaqus 1D"}
 
 
-def _pyplot() -> Any:
-    import matplotlib
-
-    matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def _save(figure: Any, path: str | Path) -> Path:
-    target = Path(path)
-    with atomic_path(target) as temporary:
-        figure.savefig(temporary, dpi=110, bbox_inches="tight", format="png")
-    _pyplot().close(figure)
-    return target
+    return save_png(figure, path, dpi=110, tight=True)
 
 
 def _models(record: Mapping[str, Any]) -> list[tuple[str, Mapping[str, Any]]]:
-    models = record.get("models", {})
-    return [(name, models[name]) for name in ("3d", "1d", "rigid") if models.get(name)]
+    models = record["models"]
+    return [(name, models[name]) for name in ("3d", "1d", "rigid") if name in models]
 
 
 def plot_station_response(record: Mapping[str, Any], path: str | Path) -> Path:
@@ -77,14 +64,14 @@ def plot_station_response(record: Mapping[str, Any], path: str | Path) -> Path:
         ``{"station_y_m", "speed_m_s", "depth_ratio", "models": {MODEL: {"alpha_deg": [...],
         "twist_deg": [...], "vertical_displacement_m": [...]}}}``.
     """
-    plt = _pyplot()
-    figure, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
+    figure = new_figure((10, 4))
+    left, right = figure.subplots(1, 2)
     for name, data in _models(record):
         alpha = np.asarray(data["alpha_deg"], dtype=float)
-        style = {"color": _COLORS[name], "marker": _MARKERS[name], "label": MODEL_LABELS.get(name, name)}
+        style = {"color": _COLORS[name], "marker": _MARKERS[name], "label": MODEL_LABELS[name]}
         left.plot(alpha, np.asarray(data["twist_deg"], dtype=float), **style)
         right.plot(alpha, 1e3 * np.asarray(data["vertical_displacement_m"], dtype=float), **style)
-    station = float(record.get("station_y_m", np.nan))
+    station = float(record["station_y_m"])
     left.set(xlabel="alpha (deg)", ylabel=f"twist at y = {station:.2f} m (deg, nose-up +)", title="Torsion")
     right.set(xlabel="alpha (deg)", ylabel=f"vertical displacement at y = {station:.2f} m (mm)", title="Bending")
     for axes in (left, right):
@@ -92,8 +79,8 @@ def plot_station_response(record: Mapping[str, Any], path: str | Path) -> Path:
         axes.axhline(0.0, color="0.6", lw=0.8)
         axes.legend(fontsize=8)
     figure.suptitle(
-        f"Station response relative to the no-flow state, U = {record.get('speed_m_s')} m/s, "
-        f"h/c = {record.get('depth_ratio')} (cf. Faye et al. 2024, Fig. 15)",
+        f"Station response relative to the no-flow state, U = {record['speed_m_s']} m/s, "
+        f"h/c = {record['depth_ratio']} (cf. Faye et al. 2024, Fig. 15)",
         fontsize=10,
     )
     return _save(figure, path)
@@ -109,21 +96,21 @@ def plot_bend_twist(record: Mapping[str, Any], path: str | Path) -> Path:
         "intercept_deg"}}, "paper": {"experiment": 24.7, "abaqus_3d": 31.6, "abaqus_1d": 35.2}}``.
         The paper's slopes are drawn through the centroid of all model points, to compare slopes only.
     """
-    plt = _pyplot()
-    figure, axes = plt.subplots(figsize=(6.5, 4.5))
+    figure = new_figure((6.5, 4.5))
+    axes = figure.subplots()
     all_w, all_t = [], []
     for name, data in _models(record):
         w = np.asarray(data["vertical_displacement_m"], dtype=float)
         t = np.asarray(data["twist_deg"], dtype=float)
         all_w.append(w)
         all_t.append(t)
-        beta = float(data.get("beta_deg_per_m", np.nan))
-        axes.plot(1e3 * w, t, _MARKERS[name], color=_COLORS[name], label=f"{MODEL_LABELS.get(name, name)}")
+        beta = float(data["beta_deg_per_m"])
+        axes.plot(1e3 * w, t, _MARKERS[name], color=_COLORS[name], label=f"{MODEL_LABELS[name]}")
         if np.isfinite(beta) and len(w) > 1:
             grid = np.linspace(w.min(), w.max(), 2)
             axes.plot(
                 1e3 * grid,
-                beta * grid + float(data.get("intercept_deg", 0.0)),
+                beta * grid + float(data["intercept_deg"]),
                 "-",
                 color=_COLORS[name],
                 lw=1.2,
@@ -136,8 +123,8 @@ def plot_bend_twist(record: Mapping[str, Any], path: str | Path) -> Path:
     if w.size:
         centre_w, centre_t = float(w.mean()), float(t.mean())
         grid = np.linspace(w.min(), w.max(), 2)
-        for key, slope in (record.get("paper") or {}).items():
-            color, line = _PAPER_STYLES.get(key, ("0.4", ":"))
+        for key, slope in record["paper"].items():
+            color, line = _PAPER_STYLES[key]
             axes.plot(
                 1e3 * grid,
                 centre_t + float(slope) * (grid - centre_w),
@@ -145,7 +132,7 @@ def plot_bend_twist(record: Mapping[str, Any], path: str | Path) -> Path:
                 color=color,
                 lw=1.0,
                 alpha=0.8,
-                label=f"paper, {_PAPER_LABELS.get(key, key)}: {float(slope):.1f} deg/m (slope only)",
+                label=f"paper, {_PAPER_LABELS[key]}: {float(slope):.1f} deg/m (slope only)",
             )
     axes.set(
         xlabel="vertical displacement at the station (mm)",
@@ -166,22 +153,22 @@ def plot_lift(record: Mapping[str, Any], path: str | Path) -> Path:
         ``{"speed_m_s", "depth_ratio", "models": {MODEL: {"alpha_deg": [...], "cl": [...]}}}``;
         an optional ``"rigid"`` model is the rigid foil on its buoyancy-deformed shape.
     """
-    plt = _pyplot()
-    figure, axes = plt.subplots(figsize=(6.5, 4.5))
+    figure = new_figure((6.5, 4.5))
+    axes = figure.subplots()
     for name, data in _models(record):
         axes.plot(
             np.asarray(data["alpha_deg"], dtype=float),
             np.asarray(data["cl"], dtype=float),
             marker=_MARKERS[name],
             color=_COLORS[name],
-            label=MODEL_LABELS.get(name, name),
+            label=MODEL_LABELS[name],
         )
     axes.axhline(0.0, color="0.6", lw=0.8)
     axes.axvline(0.0, color="0.6", lw=0.8)
     axes.set(
         xlabel="alpha (deg)",
         ylabel="C_L",
-        title=f"Lift, U = {record.get('speed_m_s')} m/s, h/c = {record.get('depth_ratio')} (cf. Faye et al. 2024, Fig. 18)",
+        title=f"Lift, U = {record['speed_m_s']} m/s, h/c = {record['depth_ratio']} (cf. Faye et al. 2024, Fig. 18)",
     )
     axes.title.set_fontsize(9)
     axes.grid(True, alpha=0.3)
@@ -198,9 +185,9 @@ def plot_structure(record: Mapping[str, Any], path: str | Path) -> Path:
         ``{"loads": [NAME, ...], "models": {MODEL: {"vertical_displacement_m": [...], "twist_deg": [...]}}}``
         (one value per load).
     """
-    plt = _pyplot()
-    loads = list(record.get("loads", []))
-    figure, (left, right) = plt.subplots(1, 2, figsize=(10, 3.8))
+    loads = list(record["loads"])
+    figure = new_figure((10, 3.8))
+    left, right = figure.subplots(1, 2)
     x = np.arange(len(loads))
     models = _models(record)
     width = 0.8 / max(len(models), 1)
@@ -211,14 +198,14 @@ def plot_structure(record: Mapping[str, Any], path: str | Path) -> Path:
             1e3 * np.asarray(data["vertical_displacement_m"], dtype=float),
             width,
             color=_COLORS[name],
-            label=MODEL_LABELS.get(name, name),
+            label=MODEL_LABELS[name],
         )
         right.bar(
             x + offset,
             np.asarray(data["twist_deg"], dtype=float),
             width,
             color=_COLORS[name],
-            label=MODEL_LABELS.get(name, name),
+            label=MODEL_LABELS[name],
         )
     for axes, label in ((left, "vertical displacement (mm)"), (right, "twist (deg)")):
         axes.set_xticks(x, loads, fontsize=8)
