@@ -8,7 +8,9 @@ A `Case` is the physical object only. The same file also holds each solver's set
 ``[mesh.*]``, ``[beam]`` and ``[coupling]`` tables); the solver packages own those settings and their
 readers, and the application reads them together with the case (`foilfsi.setup.load_setup`).
 `parse_case` passes over those tables, `read_case` reads the physical tables of a document and leaves
-the rest to its caller.
+the rest to its caller. `case_document` writes a `Case` back as the document `parse_case` reads
+(``parse_case(case_document(case), case.source) == case``); `foilfsi.setup.dump_setup` turns it, with
+the solver tables, into TOML text.
 """
 
 from __future__ import annotations
@@ -40,6 +42,7 @@ __all__ = [
     "Skin",
     "SkinRegion",
     "Surface",
+    "case_document",
     "embedded_case_names",
     "load_case",
     "parse_case",
@@ -486,3 +489,121 @@ def load_case(source: str | Path | None = None) -> Case:
     """
     document, label = read_case_document(source)
     return parse_case(document, label)
+
+
+# --- writing -------------------------------------------------------------------------------------
+
+
+def case_document(case: Case) -> dict[str, Any]:
+    """The physical tables of a case file that `parse_case` reads back into ``case``.
+
+    Every key is written, the defaults too (a skin region's default surface and range excepted), so the
+    document states the whole case. A material is written as the most specific ``type`` that
+    reproduces its constants exactly (isotropic, then transversely isotropic, else orthotropic); plies
+    and regions name their material and laminate by their key in ``case.materials`` and
+    ``case.laminates``. ``case.source`` is not part of the document. The values are TOML's (strings,
+    numbers, booleans, lists, tables): ``tomli_w.dumps`` writes them as text, as
+    `foilfsi.setup.dump_setup` does.
+
+    Raises
+    ------
+    ValueError
+        When the case cannot be written as a case file: a section that is not a NACA 4-digit
+        designation, or a ply (region) whose material (laminate) is not among the case's.
+    """
+    section = case.foil.section
+    if naca_profile(section.designation, section.closed_trailing_edge) != section:
+        raise ValueError(f"the section {section} is not a NACA 4-digit designation")
+    return {
+        "name": case.name,
+        "description": case.description,
+        "geometry": {
+            "profile": section.designation,
+            "closed_trailing_edge": section.closed_trailing_edge,
+            "chord_m": case.foil.chord,
+            "span_m": case.foil.span,
+            "tip_chord_ratio": case.foil.tip_chord_ratio,
+            "tip_twist_deg": case.foil.tip_twist_deg,
+        },
+        "materials": {key: _material_table(material) for key, material in case.materials.items()},
+        "laminates": {
+            key: {
+                "plies": [
+                    {
+                        "material": _key_of(ply.material, case.materials, "material"),
+                        "thickness_m": ply.thickness,
+                        "angle_deg": ply.angle_deg,
+                    }
+                    for ply in laminate.plies
+                ]
+            }
+            for key, laminate in case.laminates.items()
+        },
+        "skin": {
+            "angle_reference": case.skin.angle_reference.value,
+            "regions": [_region_table(region, case.laminates) for region in case.skin.regions],
+        },
+        "core": {} if case.core is None else {"material": _key_of(case.core, case.materials, "material")},
+        "water": {
+            "density_kg_m3": case.water.density,
+            "gravity_m_s2": case.water.gravity,
+            "kinematic_viscosity_m2_s": case.water.kinematic_viscosity,
+        },
+        "conditions": {
+            "speeds_m_s": list(case.conditions.speeds),
+            "depth_ratios": list(case.conditions.depth_ratios),
+            "alphas_deg": list(case.conditions.alphas_deg),
+            "validation_speed_m_s": case.conditions.validation_speed,
+            "validation_depth_ratio": case.conditions.validation_depth_ratio,
+        },
+        "measurement": {"station_y_m": case.station_y},
+    }
+
+
+def _key_of(value: Any, named: Mapping[str, Any], kind: str) -> str:
+    """The key of ``value`` (a material or laminate) in ``named``: its own name when that is its key."""
+    if named.get(value.name) == value:
+        return value.name
+    for key, candidate in named.items():
+        if candidate == value:
+            return key
+    raise ValueError(f"the {kind} {value.name!r} is not one of the case's {kind}s ({', '.join(named)})")
+
+
+def _material_table(material: OrthotropicMaterial) -> dict[str, Any]:
+    """A ``[materials.NAME]`` table: the most specific type whose constructor gives ``material`` back."""
+    m = material
+    isotropic = {"type": "isotropic", "e_pa": m.e1, "nu": m.nu12}
+    transversely_isotropic = {
+        "type": "transversely-isotropic",
+        **{"e1_pa": m.e1, "e2_pa": m.e2, "nu12": m.nu12, "g12_pa": m.g12, "nu23": m.nu23},
+    }
+    candidates = (
+        (isotropic, lambda: isotropic_material(m.name, m.e1, m.nu12, m.density)),
+        (
+            transversely_isotropic,
+            lambda: transversely_isotropic_material(m.name, m.e1, m.e2, m.nu12, m.g12, m.nu23, m.density),
+        ),
+    )
+    for table, build in candidates:
+        try:
+            if build() == m:
+                return {**table, "density_kg_m3": m.density}
+        except InputError:  # constants this type cannot have (nu >= 0.5 for an isotropic solid)
+            pass
+    constants = {"e1_pa": m.e1, "e2_pa": m.e2, "e3_pa": m.e3, "nu12": m.nu12, "nu13": m.nu13, "nu23": m.nu23}
+    moduli = {"g12_pa": m.g12, "g13_pa": m.g13, "g23_pa": m.g23}
+    return {"type": "orthotropic", **constants, **moduli, "density_kg_m3": m.density}
+
+
+def _region_table(region: SkinRegion, laminates: Mapping[str, Laminate]) -> dict[str, Any]:
+    """One entry of ``skin.regions``: the default surface and range are left out."""
+    table: dict[str, Any] = {"laminate": _key_of(region.laminate, laminates, "laminate")}
+    if region.arc_range is not None:
+        table["arc_range"] = list(region.arc_range)
+        return table
+    if region.surface is not Surface.BOTH:
+        table["surface"] = region.surface.value
+    if region.x_c_range != (0.0, 1.0):
+        table["x_c_range"] = list(region.x_c_range)
+    return table
