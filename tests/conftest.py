@@ -2,41 +2,88 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
-from importlib import resources
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import pytest
+import tomli_w
+
+from foilfsi.setup import CaseSetup, load_setup, setup_document
 
 # Tests read recordings back; a user's RERUN=off would silently disable them.
 os.environ.pop("RERUN", None)
 
 
-# --- a reduced compare run shared by tests/test_compare_*.py and tests/test_record_compare.py --------
-
-REDUCED_SUBSTITUTIONS = (
-    # coarser panels (BEM) and free surface, a shorter beam and a coarser section mesh: the same foil
-    ("chordwise_panels = 100          # paper §3.1", "chordwise_panels = 24"),
-    ("spanwise_panels = 24            # paper §3.1", "spanwise_panels = 6"),
-    ("streamwise_panels = 140         # paper §3.1", "streamwise_panels = 40"),
-    ("spanwise_panels = 28            # paper §3.1", "spanwise_panels = 10"),
-    ("[beam]\n", "[beam]\nn_elements = 12\n"),
-    ("skin_element_size_m = 1.0e-3", "skin_element_size_m = 3.0e-3 #"),
-    ("core_element_size_m = 4.0e-3", "core_element_size_m = 1.0e-2"),
-)
+# --- case files: the embedded default case, written back with changes --------------------------------
 
 
-def reduced_case_file(folder: Path) -> Path:
-    """The default case with coarse meshes everywhere (a TOML file in ``folder``)."""
-    text = (resources.files("hydrofoil") / "cases" / "ifremer-naca0015.toml").read_text(encoding="utf-8")
-    for old, new in REDUCED_SUBSTITUTIONS:
-        assert old in text, old
-        text = text.replace(old, new)
-    text = text.replace('name = "ifremer-naca0015"', 'name = "reduced-naca0015"')
-    path = folder / "reduced.toml"
-    path.write_text(text, encoding="utf-8")
+def set_keys(document: dict[str, Any], changes: Mapping[str, Any]) -> dict[str, Any]:
+    """``document`` with each dotted case-file key of ``changes`` set to its TOML value (created where
+    missing; an integer part indexes an array, ``laminates.skin.plies.0.angle_deg``). In place."""
+    for dotted, value in changes.items():
+        *parents, last = dotted.split(".")
+        target: Any = document
+        for key in parents:
+            target = target[int(key)] if isinstance(target, list) else target.setdefault(key, {})
+        target[int(last) if isinstance(target, list) else last] = value
+    return document
+
+
+def case_file(
+    folder: Path, changes: Mapping[str, Any] | None = None, setup: CaseSetup | None = None, name: str = "case.toml"
+) -> Path:
+    """A case file in ``folder``: ``setup`` (default: the embedded default case) as `dump_setup` writes
+    it, with ``changes`` (dotted keys, `set_keys`) set first, valid or not (the refusal tests use it)."""
+    document = setup_document(setup if setup is not None else load_setup())
+    path = folder / name
+    path.write_text(tomli_w.dumps(set_keys(document, changes or {})), encoding="utf-8")
     return path
+
+
+def coarse_setup() -> CaseSetup:
+    """The default case on coarse meshes everywhere, named reduced-naca0015: the same foil, its panels
+    (24 x 6 on the foil, 40 x 10 on the free surface), a 12-element beam and a coarser section mesh."""
+    setup = load_setup()
+    return setup.replaced(
+        case=setup.case.replaced(name="reduced-naca0015"),
+        section_mesh=dataclasses.replace(setup.section_mesh, skin_element_size=3.0e-3, core_element_size=1.0e-2),
+        beam=dataclasses.replace(setup.beam, n_elements=12),
+        bem=dataclasses.replace(setup.bem, chordwise_panels=24, spanwise_panels=6),
+        free_surface=dataclasses.replace(setup.free_surface, streamwise_panels=40, spanwise_panels=10),
+    )
+
+
+def coarse_case_file(folder: Path, changes: Mapping[str, Any] | None = None, name: str = "reduced.toml") -> Path:
+    """`coarse_setup` as a case file in ``folder``, with ``changes`` (dotted keys, `set_keys`)."""
+    return case_file(folder, changes, coarse_setup(), name)
+
+
+# --- what a converged FSI record must show ------------------------------------------------------------
+
+
+def assert_stopping_rule_holds(record: Mapping[str, Any], coupling: Any) -> None:
+    """The seed paper's stopping rule (§3.4) recomputed with numpy from an ``fsi`` record's history, not
+    read from the loop: eps_s = |u_I - u_(I-1)| / |u_I| (tip displacement vectors) and eps_f =
+    |F_I - F_(I-1)| / |F_I| (force magnitudes) are below ``coupling``'s tolerances at the last iteration
+    and at no earlier one from I_min on, and ``iterations`` counts the history's rows."""
+    import numpy as np
+
+    history = record["history"]
+    assert record["iterations"] == len(history) >= max(2, coupling.min_iterations)
+    tips = np.array([row["tip_vector_m"] for row in history])
+    forces = np.array([row["force_n"] for row in history])
+    eps_s = np.linalg.norm(np.diff(tips, axis=0), axis=1) / np.linalg.norm(tips[1:], axis=1)
+    eps_f = np.abs(np.diff(forces)) / np.abs(forces[1:])
+    iteration = np.arange(2, len(history) + 1)
+    met = (iteration >= coupling.min_iterations) & (eps_s < coupling.eps_structure) & (eps_f < coupling.eps_force)
+    assert met[-1] and not met[:-1].any(), (eps_s, eps_f)
+
+
+# --- a reduced compare run shared by tests/test_compare_*.py and tests/test_record_compare.py --------
 
 
 @pytest.fixture(scope="session")
@@ -46,7 +93,7 @@ def reduced_compare(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dic
 
     folder = tmp_path_factory.mktemp("compare")
     out = folder / "out"
-    case_file = str(reduced_case_file(folder))
+    case_file = str(coarse_case_file(folder))
     code = main(["compare", "--case", case_file, "--mesh", "coarse", "--alpha", "0,4", "--out", str(out)])
     assert code == 0
     return out, json.loads((out / "compare.json").read_text())

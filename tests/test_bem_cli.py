@@ -7,7 +7,6 @@ command line, its defaults and outputs).
 from __future__ import annotations
 
 import json
-from importlib import resources
 
 import numpy as np
 import pytest
@@ -18,18 +17,10 @@ from foilfsi.cli import main
 
 @pytest.fixture(scope="module")
 def coarse_case_file(tmp_path_factory):
-    text = (resources.files("hydrofoil") / "cases" / "ifremer-naca0015.toml").read_text(encoding="utf-8")
-    for old, new in (
-        ("chordwise_panels = 100", "chordwise_panels = 24"),
-        ("spanwise_panels = 24 ", "spanwise_panels = 6 "),
-        ("streamwise_panels = 140", "streamwise_panels = 40"),
-        ("spanwise_panels = 28 ", "spanwise_panels = 8 "),
-    ):
-        assert old in text
-        text = text.replace(old, new)
-    path = tmp_path_factory.mktemp("case") / "coarse.toml"
-    path.write_text(text, encoding="utf-8")
-    return str(path)
+    """The coarse case of conftest (24 x 6 foil panels) with 40 x 8 free-surface panels."""
+    import conftest
+
+    return str(conftest.coarse_case_file(tmp_path_factory.mktemp("case"), {"mesh.free_surface.spanwise_panels": 8}))
 
 
 def test_flow_json_record_and_vtu(coarse_case_file, tmp_path, capsys):

@@ -47,11 +47,9 @@ def test_bad_case_is_one_line_naming_the_embedded_cases(tmp_path: Path, capsys: 
 
 
 def test_bad_case_file_names_the_key(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from importlib import resources
+    from conftest import case_file
 
-    text = (resources.files("hydrofoil") / "cases" / "ifremer-naca0015.toml").read_text(encoding="utf-8")
-    bad = tmp_path / "bad.toml"
-    bad.write_text(text.replace("chord_m = 0.25", "chord_m = -0.25"), encoding="utf-8")
+    bad = case_file(tmp_path, {"geometry.chord_m": -0.25}, name="bad.toml")
     assert main(["compare", "--case", str(bad), "--out", str(tmp_path / "out")]) == 2
     error = capsys.readouterr().err.strip()
     assert "geometry.chord_m" in error and "\n" not in error
@@ -113,6 +111,7 @@ def _assert_interrupted_cleanly(out: Path, stderr: str) -> None:
     assert leftovers == []  # no temporary file, and the lock file is gone
 
 
+@pytest.mark.slow  # a compare subprocess, interrupted
 def test_ctrl_c_after_the_3d_mesh_exits_130_and_leaves_no_partial_file(tmp_path: Path) -> None:
     """gmsh must not take Ctrl-C over: the 3D stage (gmsh mesh) has finished when SIGINT is sent."""
     out = tmp_path / "out"
@@ -124,6 +123,7 @@ def test_ctrl_c_after_the_3d_mesh_exits_130_and_leaves_no_partial_file(tmp_path:
     _assert_interrupted_cleanly(out, stderr)
 
 
+@pytest.mark.slow  # a compare subprocess, terminated
 def test_folder_in_use_is_refused_and_sigterm_exits_143(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """A second run into the same --out is refused while the first runs; SIGTERM then stops the first."""
     out = tmp_path / "out"

@@ -104,17 +104,20 @@ def test_verdict_thresholds_and_the_fsi_floor() -> None:
 def test_one_case_suite_run_writes_the_summary(tmp_path: Path, headless_viewer) -> None:
     """The suite on the reduced paper foil only: suite.json, suite.md and suite.rrd (which the rerun viewer
     opens without an error), a verdict."""
-    from conftest import assert_opens_in_the_viewer, reduced_case_file
+    from conftest import assert_opens_in_the_viewer, coarse_case_file
     from foilfsi import recording
 
-    case_file = reduced_case_file(tmp_path)
+    case_file = coarse_case_file(tmp_path)
     out = tmp_path / "suite"
     out.mkdir()
     run = suite.run_suite(out, quick=True, cases=[str(case_file)])
     assert {p.name for p in out.iterdir()} >= {"suite.json", "suite.md", "suite.rrd", "stages", "vtu"}
     stored = json.loads((out / "suite.json").read_text())
     (row,) = stored["summary"]["rows"]
-    assert row["verdict"] in ("good", "marginal", "not good enough")
+    # the label follows from the row's worst difference and the documented thresholds (6 % good, 10 % marginal)
+    measures = ("worst_station_displacement", "worst_station_twist", "fsi_displacement", "fsi_twist", "fsi_cl")
+    worst = max(row[name] for name in measures if row[name] is not None and math.isfinite(row[name]))
+    assert row["verdict"] == ("good" if worst <= 0.06 else "marginal" if worst <= 0.10 else "not good enough")
     assert stored["summary"]["conclusion"]
     # a ratio of wall times: its size depends on the machine's load (the benchmarks measure it)
     assert math.isfinite(row["structure_speedup"]) and row["structure_speedup"] > 0.0

@@ -20,7 +20,7 @@ References and tolerances
   file within its time budget they run on a coarser BEM (60 x 16 panels) in infinite fluid: at
   h/c = 2.76 the free surface changes C_L by about 4 % (measured on the default mesh), and the signs
   and ratios tested do not depend on it. `python -m benchmarks.fsi` gives the bend-twist ratios on
-  the default meshes.
+  the default meshes. The command-line runs (exit 0 and 3) are in test_coupling_cli.py, on a coarse BEM.
 
 The 3D model runs on the coarse level (17 nodes per chord side, 16 span layers): under the same BEM
 loads its station response is within 1 % (displacement) and 2.2 % (twist) of the fine level's.
@@ -37,7 +37,6 @@ coupling adds nothing beyond this amplification.
 from __future__ import annotations
 
 import dataclasses
-import json
 
 import numpy as np
 import pytest
@@ -49,11 +48,13 @@ from coupling.interfaces import StructuralModelKind
 from coupling.transfer.idw import pressure_conservation
 from fem3d.settings import MeshLevel
 from foil_meshes import smooth_pressure
-from foilfsi.cli import main
 from foilfsi.runs import prepared_fluid, prepared_structure, run_fsi
 from foilfsi.setup import load_setup
 from hydrofoil import fit_bend_twist
 from hydrofoil.reference_data import PAPER_BEND_TWIST_CORRECTION
+
+# Every test here runs on the default BEM meshes (module fixtures of about 100 s together): slow.
+pytestmark = pytest.mark.slow
 
 LEVEL_3D = MeshLevel.COARSE
 BEAM, FOIL3D = StructuralModelKind.BEAM, StructuralModelKind.FOIL3D
@@ -318,48 +319,3 @@ def test_bend_twist_ratio_beside_the_paper(findings) -> None:
     )
     assert all(value > 0.0 for value in ratios.values())  # upward bending twists nose-up
     assert ratios["1d K45x0.74"] < ratios["1d"]
-
-
-# --- the command line ---------------------------------------------------------------------------------
-
-
-@pytest.fixture(scope="module")
-def fast_case_file(tmp_path_factory):
-    """The default case on the coarse BEM of the findings, as a TOML file."""
-    from importlib import resources
-
-    text = resources.files("hydrofoil").joinpath("cases/ifremer-naca0015.toml").read_text(encoding="utf-8")
-    text = text.replace(
-        "[mesh.bem]\nchordwise_panels = 100", '[mesh.bem]\nfree_surface = "none"\nchordwise_panels = 60'
-    ).replace("spanwise_panels = 24 ", "spanwise_panels = 16 ")
-    path = tmp_path_factory.mktemp("cases") / "fast.toml"
-    path.write_text(text, encoding="utf-8")
-    return path, text
-
-
-def test_cli_writes_the_result_json(fast_case_file, tmp_path, capsys) -> None:
-    path, _ = fast_case_file
-    assert main(["fsi", "--model", "1d", "--case", str(path), "--no-archimede", "--json", "--out", str(tmp_path)]) == 0
-    printed = json.loads(capsys.readouterr().out)
-    written = json.loads((tmp_path / "fsi-1d.json").read_text())
-    for record in (printed, written):
-        assert {"model", "converged", "iterations", "history", "relative", "cl", "time_s"} <= set(record)
-        assert {"y_m", "vertical_displacement_m", "twist_deg"} <= set(record["relative"]["station"])
-        assert {"iteration", "tip_displacement_m", "force_n", "eps_s", "eps_f"} <= set(record["history"][0])
-    assert written["converged"] is True and written["iterations"] == len(written["history"])
-
-
-def test_cli_non_convergence_exits_3_and_writes_the_history(fast_case_file, tmp_path, capsys) -> None:
-    _, text = fast_case_file
-    limited = tmp_path / "limited.toml"
-    limited.write_text(
-        text.replace("min_iterations = 2 ", "min_iterations = 1 ").replace(
-            "max_iterations = 30 ", "max_iterations = 1 "
-        ),
-        encoding="utf-8",
-    )
-    assert main(["fsi", "--model", "1d", "--case", str(limited), "--no-archimede", "--out", str(tmp_path)]) == 3
-    assert "not converged" in capsys.readouterr().err
-    history = json.loads((tmp_path / "fsi-1d-history.json").read_text())
-    assert history["converged"] is False and len(history["history"]) == 1
-    assert not (tmp_path / "fsi-1d.json").exists()

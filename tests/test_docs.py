@@ -146,16 +146,21 @@ def test_key_paths_follow_objects_and_lists() -> None:
 @pytest.fixture(scope="module")
 def docs_case_file(tmp_path_factory: pytest.TempPathFactory) -> str:
     """The reduced case of conftest (coarse panels, section and beam) with three small 3D levels."""
-    from conftest import reduced_case_file
+    from conftest import coarse_case_file
 
-    path = reduced_case_file(tmp_path_factory.mktemp("docs-case"))
-    small_levels = (
-        "\n[mesh.fem3d.coarse]\nchordwise_nodes = 9\nspan_layers = 8\nthickness_elements = 1\n"
-        "[mesh.fem3d.medium]\nchordwise_nodes = 11\nspan_layers = 10\nthickness_elements = 1\n"
-        "[mesh.fem3d.fine]\nchordwise_nodes = 13\nspan_layers = 12\nthickness_elements = 2\n"
-    )
-    path.write_text(path.read_text(encoding="utf-8") + small_levels, encoding="utf-8")
-    return str(path)
+    def level(chordwise_nodes: int, span_layers: int, thickness_elements: int) -> dict[str, int]:
+        return {
+            "chordwise_nodes": chordwise_nodes,
+            "span_layers": span_layers,
+            "thickness_elements": thickness_elements,
+        }
+
+    small_levels = {
+        "mesh.fem3d.coarse": level(9, 8, 1),
+        "mesh.fem3d.medium": level(11, 10, 1),
+        "mesh.fem3d.fine": level(13, 12, 2),
+    }
+    return str(coarse_case_file(tmp_path_factory.mktemp("docs-case"), small_levels))
 
 
 def _missing_keys(record: Any, keys: list[str]) -> list[str]:

@@ -8,22 +8,22 @@ import re
 import subprocess
 import sys
 import tomllib
-from importlib import resources
 from pathlib import Path
 
 import pytest
+import tomli_w
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from conftest import case_file
 from fem3d.settings import MeshLevel
 from foilfsi.cli import main
 from foilfsi.setup import load_setup, parse_setup
 from foiltools.errors import InputError
 from hydrofoil import AngleReference, load_case
-from hydrofoil.case import embedded_case_names
+from hydrofoil.case import embedded_case_names, read_case_document
 
-DEFAULT_TEXT = (resources.files("hydrofoil") / "cases" / "ifremer-naca0015.toml").read_text(encoding="utf-8")
-DEFAULT_DOCUMENT = tomllib.loads(DEFAULT_TEXT)
+DEFAULT_DOCUMENT, _ = read_case_document()
 
 
 def test_default_case_holds_the_paper_tables() -> None:
@@ -168,59 +168,24 @@ def test_bad_case_gives_its_specific_message(name: str) -> None:
 
 
 def _write_case(tmp_path: Path, document: dict) -> Path:
-    lines = []
-
-    def emit(table: dict, prefix: str) -> None:
-        scalars = {k: v for k, v in table.items() if not isinstance(v, dict)}
-        if prefix:
-            lines.append(f"[{prefix}]")
-        for key, value in scalars.items():
-            lines.append(f'"{key}" = {_toml_value(value)}')
-        for key, value in table.items():
-            if isinstance(value, dict):
-                emit(value, f'{prefix}."{key}"' if prefix else f'"{key}"')
-
-    emit(document, "")
     path = tmp_path / "case.toml"
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    path.write_text(tomli_w.dumps(document), encoding="utf-8")
     return path
-
-
-def _toml_value(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(value, float):
-        return (
-            repr(value) if math.isfinite(value) else ("nan" if math.isnan(value) else ("inf" if value > 0 else "-inf"))
-        )
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, list):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return "{" + ", ".join(f'"{k}" = {_toml_value(v)}' for k, v in value.items()) + "}"
-    raise TypeError(value)
 
 
 @pytest.mark.parametrize("name", sorted(BAD_CASES))
 def test_bad_case_file_exits_2_with_one_line(name: str, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     """The CLI prints one line naming the field on stderr and exits 2 (docs/cli.md)."""
     edit, message = BAD_CASES[name]
-    path = _write_case(tmp_path, _edited(edit))
+    document = _edited(edit)
+    path = _write_case(tmp_path, document)
+    assert tomllib.loads(path.read_text(encoding="utf-8")) == document  # the file holds the edit, nothing else
     assert main(["case", "show", "--case", str(path)]) == 2
     captured = capsys.readouterr()
     lines = captured.err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("foilfsi: error: ")
     assert re.search(message, lines[0])
     assert captured.out == ""
-
-
-def test_written_default_case_round_trips(tmp_path: Path) -> None:
-    """The TOML writer used above reproduces the embedded case (so the bad-file tests test what they say)."""
-    path = _write_case(tmp_path, DEFAULT_DOCUMENT)
-    assert load_case(path).foil == load_case().foil
 
 
 def test_invalid_toml_and_missing_file(tmp_path: Path) -> None:
@@ -234,8 +199,7 @@ def test_invalid_toml_and_missing_file(tmp_path: Path) -> None:
 
 def test_cli_process_exit_code_and_no_traceback(tmp_path: Path) -> None:
     """A real process: exit status 2, one stderr line, no Python traceback."""
-    path = tmp_path / "bad.toml"
-    path.write_text(DEFAULT_TEXT.replace("span_m = 1.375", 'span_m = "long"'), encoding="utf-8")
+    path = case_file(tmp_path, {"geometry.span_m": "long"}, name="bad.toml")
     result = subprocess.run(
         [sys.executable, "-m", "foilfsi.cli", "case", "show", "--case", str(path)], capture_output=True, text=True
     )

@@ -23,6 +23,7 @@ from pathlib import Path
 import pytest
 
 from beam1d.settings import SectionMeshSettings
+from conftest import case_file
 from coupling.interfaces import StructuralModelKind
 from fem3d.settings import Fem3dSettings, MeshLevel
 from foilfsi.cli import main
@@ -32,6 +33,7 @@ from foiltools.machine import SizeEstimate, check_fits, usable_memory_bytes
 from hydrofoil import load_case
 
 ROOT = Path(__file__).resolve().parents[1]
+# The embedded file as text, for the one test of the reader that needs the bytes (a byte-order mark).
 DEFAULT_TEXT = (resources.files("hydrofoil") / "cases" / "ifremer-naca0015.toml").read_text(encoding="utf-8")
 RUNNING_AS_ROOT = hasattr(os, "geteuid") and os.geteuid() == 0
 
@@ -60,20 +62,9 @@ def read_only(folder: Path) -> Iterator[None]:
         folder.chmod(0o755)
 
 
-def case_file(folder: Path, *replacements: tuple[str, str], append: str = "", name: str = "case.toml") -> Path:
-    """The default case with exact text replacements (each must occur) and extra TOML appended."""
-    text = DEFAULT_TEXT
-    for old, new in replacements:
-        assert old in text, old
-        text = text.replace(old, new)
-    path = folder / name
-    path.write_text(text + append, encoding="utf-8")
-    return path
-
-
-CHORD_100 = (("chord_m = 0.25 ", "chord_m = 100 "),)
-FEM3D_HUGE = "\n[mesh.fem3d.coarse]\nchordwise_nodes = 2000\nspan_layers = 5000\nthickness_elements = 200\n"
-PANELS_2000 = (("chordwise_panels = 100 ", "chordwise_panels = 2000 "),)
+CHORD_100 = {"geometry.chord_m": 100}
+FEM3D_HUGE = {"mesh.fem3d.coarse": {"chordwise_nodes": 2000, "span_layers": 5000, "thickness_elements": 200}}
+PANELS_2000 = {"mesh.bem.chordwise_panels": 2000}
 
 
 def one_line_error(capsys: pytest.CaptureFixture[str], code: int, field: str) -> str:
@@ -105,7 +96,7 @@ def no_long_work(monkeypatch: pytest.MonkeyPatch) -> None:
 
 def test_chord_of_100_m_refuses_the_section_before_meshing(tmp_path, capsys, no_long_work) -> None:
     """``geometry.chord_m = 100`` hung ``foilfsi section`` in gmsh's core mesher."""
-    path = case_file(tmp_path, *CHORD_100)
+    path = case_file(tmp_path, CHORD_100)
     error = one_line_error(capsys, main(["section", "--case", str(path)]), "geometry.chord_m")
     assert "100,000 accepted" in error and "elements" in error and "this machine has" in error
 
@@ -121,20 +112,20 @@ def test_chord_of_100_m_refuses_the_section_before_meshing(tmp_path, capsys, no_
 def test_chord_of_100_m_refuses_every_command_that_builds_the_section(
     tmp_path, capsys, no_long_work, command: list[str]
 ) -> None:
-    path = case_file(tmp_path, *CHORD_100)
+    path = case_file(tmp_path, CHORD_100)
     one_line_error(capsys, main([*command, "--case", str(path)]), "geometry.chord_m")
 
 
 def test_huge_3d_level_refuses_structure_before_meshing(tmp_path, capsys, no_long_work) -> None:
     """A ``[mesh.fem3d.coarse]`` of 2000 / 5000 / 200 hung ``structure --model 3d``."""
-    path = case_file(tmp_path, append=FEM3D_HUGE)
+    path = case_file(tmp_path, FEM3D_HUGE)
     code = main(["structure", "--model", "3d", "--load", "reference", "--mesh", "coarse", "--case", str(path)])
     error = one_line_error(capsys, code, "mesh.fem3d.coarse")
     assert "DOFs" in error and "this machine has" in error and "80%" in error
 
 
 def test_huge_3d_level_refuses_the_fem3d_convergence_study(tmp_path, capsys, no_long_work) -> None:
-    path = case_file(tmp_path, append=FEM3D_HUGE)
+    path = case_file(tmp_path, FEM3D_HUGE)
     code = main(["convergence", "fem3d", "--case", str(path), "--out", str(tmp_path / "out")])
     one_line_error(capsys, code, "mesh.fem3d.coarse")
     assert not (tmp_path / "out").exists()
@@ -142,7 +133,7 @@ def test_huge_3d_level_refuses_the_fem3d_convergence_study(tmp_path, capsys, no_
 
 def test_2000_chordwise_panels_refuse_flow_before_allocating(tmp_path, capsys, no_long_work) -> None:
     """``[mesh.bem] chordwise_panels = 2000`` made ``flow`` allocate 21.7 GiB (and the LU as much)."""
-    path = case_file(tmp_path, *PANELS_2000)
+    path = case_file(tmp_path, PANELS_2000)
     error = one_line_error(capsys, main(["flow", "--case", str(path)]), "mesh.bem")
     assert "53,920 unknowns" in error and "GiB of memory" in error and "this machine has" in error
 
@@ -151,23 +142,23 @@ def test_2000_chordwise_panels_refuse_flow_before_allocating(tmp_path, capsys, n
 def test_2000_chordwise_panels_refuse_every_command_with_the_panel_method(
     tmp_path, capsys, no_long_work, command: list[str]
 ) -> None:
-    path = case_file(tmp_path, *PANELS_2000)
+    path = case_file(tmp_path, PANELS_2000)
     code = main([*command, "--case", str(path), "--out", str(tmp_path / "out")])
     one_line_error(capsys, code, "mesh.bem")
     assert not (tmp_path / "out").exists()
 
 
 @pytest.mark.parametrize(
-    ("command", "replacements", "append", "field"),
+    ("command", "changes", "field"),
     [
-        (["section"], CHORD_100, "", "geometry.chord_m"),
-        (["structure", "--model", "3d", "--load", "reference", "--mesh", "coarse"], (), FEM3D_HUGE, "mesh.fem3d"),
-        (["flow"], PANELS_2000, "", "mesh.bem"),
+        (["section"], CHORD_100, "geometry.chord_m"),
+        (["structure", "--model", "3d", "--load", "reference", "--mesh", "coarse"], FEM3D_HUGE, "mesh.fem3d"),
+        (["flow"], PANELS_2000, "mesh.bem"),
     ],
 )
-def test_size_refusals_from_the_command_line(tmp_path, command, replacements, append, field) -> None:
+def test_size_refusals_from_the_command_line(tmp_path, command, changes, field) -> None:
     """The real command: exit 2 and one line (the timeout turns a hang into a failure, it times nothing)."""
-    path = case_file(tmp_path, *replacements, append=append)
+    path = case_file(tmp_path, changes)
     result = subprocess.run(
         [sys.executable, "-m", "foilfsi.cli", *command, "--case", str(path)],
         capture_output=True,
@@ -280,11 +271,8 @@ def test_check_fits_applies_the_element_limit_whatever_the_memory() -> None:
 @pytest.mark.parametrize("json_output", [[], ["--json"]])
 def test_zero_densities_are_refused(tmp_path, capsys, json_output: list[str]) -> None:
     """All densities 0 crashed ``section`` (TypeError) and gave ``section --json`` a null mass centre."""
-    text = DEFAULT_TEXT.replace("density_kg_m3 = 1625.0", "density_kg_m3 = 0.0").replace(
-        "density_kg_m3 = 60.0", "density_kg_m3 = 0.0"
-    )
-    path = tmp_path / "massless.toml"
-    path.write_text(text, encoding="utf-8")
+    massless = {f"materials.{name}.density_kg_m3": 0.0 for name in ("taffeta", "ud-glass", "airex")}
+    path = case_file(tmp_path, massless, name="massless.toml")
     error = one_line_error(capsys, main(["section", "--case", str(path), *json_output]), "density_kg_m3")
     assert "materials.taffeta.density_kg_m3" in error and "> 0" in error
     assert capsys.readouterr().out == ""

@@ -17,11 +17,11 @@ from round_off import EPS
 
 
 def test_fsi_out_writes_the_recording(tmp_path: Path, headless_viewer) -> None:
-    from conftest import assert_opens_in_the_viewer, reduced_case_file
+    from conftest import assert_opens_in_the_viewer, coarse_case_file
 
     out = tmp_path / "out"
     code = main(
-        ["fsi", "--model", "1d", "--case", str(reduced_case_file(tmp_path)), "--no-archimede", "--out", str(out)]
+        ["fsi", "--model", "1d", "--case", str(coarse_case_file(tmp_path)), "--no-archimede", "--out", str(out)]
     )
     assert code == 0
     result = json.loads((out / "fsi-1d.json").read_text())

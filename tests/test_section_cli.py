@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import json
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from conftest import case_file
 from convergence_recordings import check_convergence_recording
 from foilfsi.cli import main
 from round_off import EPS, solve_tolerance
@@ -31,16 +31,8 @@ def _run_json(arguments: list[str], capsys: pytest.CaptureFixture) -> dict:
     return json.loads(capsys.readouterr().out)
 
 
-def _edited_case(tmp_path: Path, old: str, new: str) -> Path:
-    text = (resources.files("hydrofoil") / "cases" / "ifremer-naca0015.toml").read_text(encoding="utf-8")
-    assert old in text
-    path = tmp_path / "edited.toml"
-    path.write_text(text.replace(old, new), encoding="utf-8")
-    return path
-
-
 def _case_with_k45_scale(tmp_path: Path, scale: float) -> Path:
-    return _edited_case(tmp_path, "k45_scale = 1.0", f"k45_scale = {scale}")
+    return case_file(tmp_path, {"beam.k45_scale": scale}, name="edited.toml")
 
 
 def test_section_json_holds_the_contract_keys_and_a_consistent_matrix(capsys, tmp_path) -> None:
@@ -86,7 +78,7 @@ def test_convergence_study_writes_json_and_png(command: list[str], capsys, tmp_p
     finest (measured at most 0.028 %, the shear centre; the changes fall about 4 times per halving of
     the elements, as h^2).
     """
-    case = _edited_case(tmp_path, "skin_element_size_m = 1.0e-3", "skin_element_size_m = 4.0e-3")
+    case = case_file(tmp_path, {"mesh.section.skin_element_size_m": 4.0e-3}, name="edited.toml")
     record = _run_json([*command, "--case", str(case), "--out", str(tmp_path), "--json"], capsys)
     assert len(record["levels"]) >= 4
     quantities = record["quantities"]
@@ -97,7 +89,13 @@ def test_convergence_study_writes_json_and_png(command: list[str], capsys, tmp_p
         assert "gci_fine" in quantities[name] and "observed_order" in quantities[name]
         assert len(quantities[name]["values"]) == len(record["levels"])
         assert quantities[name]["relative_change_to_finest"][-2] < 2e-3
-    assert record["converged_level"] is not None
+    # the coarsest level whose significant terms all lie within the tolerance of the finest (docs/cli.md),
+    # found here from the stored values; the second finest is within it (above), so it is at most that one
+    significant = np.array([q["values"] for q in quantities.values() if q["significant"]])  # (terms, levels)
+    within = np.all(
+        np.abs(significant - significant[:, -1:]) < record["converged_tolerance"] * np.abs(significant[:, -1:]), axis=0
+    )
+    assert record["converged_level"] == int(np.argmax(within)) <= len(record["levels"]) - 2
     png = tmp_path / "section_convergence.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     on_disk = json.loads((tmp_path / "section_convergence.json").read_text(encoding="utf-8"))

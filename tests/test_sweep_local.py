@@ -88,6 +88,7 @@ run_sweep(Sweep(cheap_fsi_setup(load_setup()), (0.0, 4.0), (0.8, 1.2), (2.76,), 
 """
 
 
+@pytest.mark.slow  # a 2-worker LocalCluster and a serial reference subprocess: about 20 s
 @pytest.mark.filterwarnings("ignore::UserWarning")  # the coarse free surface resolves the waves poorly
 def test_real_1d_fsi_cases_on_a_local_cluster_match_serial(tmp_path: Path, headless_viewer) -> None:
     """4 coupled 1D FSI cases (2 angles x 2 speeds, h/c = 2.76): cluster records == serial records.
@@ -120,7 +121,9 @@ def test_real_1d_fsi_cases_on_a_local_cluster_match_serial(tmp_path: Path, headl
         _without_timings(_physics(r)) for r in serial
     ]
     first = serial[0]["result"]
-    assert first["converged"] and first["iterations"] >= 2
+    from conftest import assert_stopping_rule_holds
+
+    assert_stopping_rule_holds(first, SETUP.coupling)
     # Lift grows with the angle at both speeds (and the record holds the fsi contract's keys).
     cl = {(r["parameters"]["speed_m_s"], r["parameters"]["alpha_deg"]): r["result"]["cl"] for r in serial}
     assert cl[(0.8, 4.0)] > cl[(0.8, 0.0)] and cl[(1.2, 4.0)] > cl[(1.2, 0.0)]

@@ -159,7 +159,8 @@ def test_figures_plot_the_papers_series(tmp_path: Path) -> None:
     paths = write_figures(sweep, cases, records, tmp_path)
     import matplotlib.image
 
-    assert [p.name for p in paths] == [f.file_name for f in figure_data(sweep, cases, records)]
+    assert sorted(p.name for p in paths) == ["cl_alpha.png", "cl_depth.png", "deformation_depth.png", "layup.png"]
+    assert all(p.parent == tmp_path and p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in paths)
     height, width, _ = matplotlib.image.imread(tmp_path / "deformation_depth.png").shape
     assert (width, height) == (1200, 480)  # two panels of 5 x 4 in at 120 dpi
 
