@@ -27,6 +27,9 @@ from fem3d import build_foil_model
 from fem3d.settings import MeshLevel, RootClamp
 from hydrofoil import load_case, parse_load
 
+# The fine 3D level's build (the module's fixture) is the heaviest single step of the suite: slow.
+pytestmark = pytest.mark.slow
+
 LOADS = ("reference", "tip-force:100@0.25", "tip-torque:5")
 
 

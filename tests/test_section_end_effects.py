@@ -208,6 +208,7 @@ def test_end_compliance_about_another_point_moves_forces_and_motions_rigidly() -
     )
 
 
+@pytest.mark.slow  # an extruded 3D solid per case: 10-16 s each
 @pytest.mark.parametrize("name", ["naca0015-ud-pm45", "ifremer-naca0015"])
 def test_beam_with_the_restrained_clamp_reproduces_the_extruded_solid_cantilever(name) -> None:
     """The beam with the restrained-warping clamp in Saint-Venant kinematics against the same section extruded into a clamped

@@ -24,9 +24,14 @@ import textwrap
 import time
 from pathlib import Path
 
+import pytest
+
 from foilfsi.setup import load_setup
 from foilfsi.sweeps import LocalClusterEngine, SerialEngine, Sweep, read_record, run_sweep
 from sweep_functions import dying_once, grant_permits, permitted_laminate_case
+
+# Sweeps in separate process groups that are killed and interrupted (a LocalCluster each): slow.
+pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parents[1]
 ALPHAS = (-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0, 4.0)
