@@ -111,7 +111,8 @@ _UNIT_KEYS = {
 
 def _settings_table(settings: Any) -> dict[str, Any]:
     """A settings dataclass as the table its reader reads: every field, enums by their value, nested
-    dataclasses (the 3D mesh levels) as sub-tables."""
+    dataclasses (the 3D mesh levels) as sub-tables.
+    """
     table: dict[str, Any] = {}
     for field in dataclasses.fields(settings):
         value = getattr(settings, field.name)
@@ -125,7 +126,8 @@ def _settings_table(settings: Any) -> dict[str, Any]:
 
 def setup_document(setup: CaseSetup) -> dict[str, Any]:
     """The case file of a setup: the physical tables (`hydrofoil.case_document`) and every solver
-    table, each setting written (the defaults too)."""
+    table, each setting written (the defaults too).
+    """
     return {
         **case_document(setup.case),
         "mesh": {
@@ -142,5 +144,6 @@ def setup_document(setup: CaseSetup) -> dict[str, Any]:
 def dump_setup(setup: CaseSetup) -> str:
     """A setup as the TOML text of a case file (`setup_document`, written by tomli-w, which escapes
     strings and quotes keys as TOML needs, and prints floats in their shortest exact form):
-    ``parse_setup(tomllib.loads(dump_setup(setup)), setup.case.source) == setup``."""
+    ``parse_setup(tomllib.loads(dump_setup(setup)), setup.case.source) == setup``.
+    """
     return tomli_w.dumps(setup_document(setup))

@@ -18,7 +18,6 @@ from foilfsi.commands.common import MODEL_WORDS, add_case_argument, print_json
 __all__ = ["register", "run"]
 
 
-
 def register(subparsers: Any) -> None:
     """Add ``structure``."""
     parser = subparsers.add_parser("structure", help="structural response of the 1D or 3D model to a named load")
