@@ -80,7 +80,9 @@ class SkinRegion:
     x_c_range: tuple[float, float] = (0.0, 1.0)
     arc_range: tuple[float, float] | None = None
 
-    def contains(self, x_over_c: FloatArray, on_upper: FloatArray, arc_fraction: FloatArray) -> NDArray[np.bool_]:
+    def contains(
+        self, x_over_c: FloatArray, on_upper: NDArray[np.bool_], arc_fraction: FloatArray
+    ) -> NDArray[np.bool_]:
         """Membership of contour points (all arrays (n,))."""
         if self.arc_range is not None:
             return (arc_fraction >= self.arc_range[0]) & (arc_fraction <= self.arc_range[1])
@@ -198,8 +200,8 @@ _MATERIAL_TYPES = ("isotropic", "orthotropic", "transversely-isotropic")
 
 def _read_material(name: str, table: TableReader) -> OrthotropicMaterial:
     kind = table.string("type", choices=_MATERIAL_TYPES)
-    modulus = {"minimum": 0.0, "maximum": 1.0e13, "exclusive_minimum": True, "unit": "Pa"}
-    ratio = {"minimum": -1.0, "maximum": 10.0, "exclusive_minimum": True}
+    modulus: dict[str, Any] = {"minimum": 0.0, "maximum": 1.0e13, "exclusive_minimum": True, "unit": "Pa"}
+    ratio: dict[str, Any] = {"minimum": -1.0, "maximum": 10.0, "exclusive_minimum": True}
     # Every material has mass: the section's mass centre (and the beam's inertia) needs a mass > 0.
     density = table.number("density_kg_m3", minimum=0.0, maximum=1.0e5, exclusive_minimum=True, unit="kg/m^3")
     material: OrthotropicMaterial

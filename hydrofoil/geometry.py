@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import simpson
 
 from foiltools.errors import InputError
@@ -283,12 +283,12 @@ class Foil:
         """True when the section, chord and orientation do not vary along the span."""
         return self.tip_chord_ratio == 1.0 and self.tip_twist_deg == 0.0
 
-    def chord_at(self, y: FloatArray) -> FloatArray:
+    def chord_at(self, y: ArrayLike) -> FloatArray:
         """Chord (m) at span stations y (m)."""
         eta = np.asarray(y, dtype=float) / self.span
         return self.chord * (1.0 + (self.tip_chord_ratio - 1.0) * eta)
 
-    def twist_at(self, y: FloatArray) -> FloatArray:
+    def twist_at(self, y: ArrayLike) -> FloatArray:
         """Geometric twist (deg, nose-up positive) at span stations y (m)."""
         return self.tip_twist_deg * np.asarray(y, dtype=float) / self.span
 

@@ -132,7 +132,7 @@ class OrthotropicMaterial:
 
     def stiffness_matrix(self) -> FloatArray:
         """3D stiffness C (6, 6) in material axes, Voigt order [11, 22, 33, 23, 13, 12], Pa."""
-        return np.linalg.inv(self.compliance_matrix())
+        return np.asarray(np.linalg.inv(self.compliance_matrix()), dtype=float)
 
     def reduced_stiffness(self) -> FloatArray:
         """Plane-stress reduced stiffness Q (3, 3) in material axes, order [11, 22, 12], Pa.
