@@ -15,6 +15,8 @@ J(phi) satisfies ``d exp(hat(phi)) exp(hat(phi))^T = hat(J(phi) d phi)``:
 
 from __future__ import annotations
 
+from typing import overload
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -29,6 +31,10 @@ __all__ = [
 ]
 
 Array = NDArray[np.floating] | NDArray[np.complexfloating]
+FloatArray = NDArray[np.float64]
+ComplexArray = NDArray[np.complexfloating]
+# The public functions are typed by overloads: real float64 in, float64 out; complex in (a complex step),
+# complex out; anything else array-like gives `Array`.
 
 # Taylor coefficients in x = a^2 of the ratios below (used where |x| is small).
 _SIN_OVER_A = (1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362880.0, -1.0 / 39916800.0)
@@ -84,6 +90,12 @@ def _inverse_jacobian_coefficient(x: Array) -> Array:
     return np.where(small, _series(x, _INVERSE_JACOBIAN), (1.0 - half_cot) / safe)
 
 
+@overload
+def hat(vector: FloatArray) -> FloatArray: ...
+@overload
+def hat(vector: ComplexArray) -> ComplexArray: ...
+@overload
+def hat(vector: ArrayLike) -> Array: ...
 def hat(vector: ArrayLike) -> Array:
     """Skew matrices (..., 3, 3) with ``hat(v) @ w = v x w`` for vectors (..., 3)."""
     v = np.asarray(vector)
@@ -94,6 +106,12 @@ def hat(vector: ArrayLike) -> Array:
     return skew
 
 
+@overload
+def axial(matrix: FloatArray) -> FloatArray: ...
+@overload
+def axial(matrix: ComplexArray) -> ComplexArray: ...
+@overload
+def axial(matrix: ArrayLike) -> Array: ...
 def axial(matrix: ArrayLike) -> Array:
     """Axial vectors (..., 3) of the skew parts of matrices (..., 3, 3): ``axial(hat(v)) = v``."""
     m = np.asarray(matrix)
@@ -106,6 +124,12 @@ def _dot(a: Array, b: Array) -> Array:
     return np.einsum("...i,...i->...", a, b)
 
 
+@overload
+def exp_map(rotation_vector: FloatArray) -> FloatArray: ...
+@overload
+def exp_map(rotation_vector: ComplexArray) -> ComplexArray: ...
+@overload
+def exp_map(rotation_vector: ArrayLike) -> Array: ...
 def exp_map(rotation_vector: ArrayLike) -> Array:
     """Rotation matrices (..., 3, 3) of rotation vectors (..., 3), rad (Rodrigues' formula)."""
     phi = np.asarray(rotation_vector)
@@ -117,6 +141,12 @@ def exp_map(rotation_vector: ArrayLike) -> Array:
     )
 
 
+@overload
+def log_map(rotation: FloatArray) -> FloatArray: ...
+@overload
+def log_map(rotation: ComplexArray) -> ComplexArray: ...
+@overload
+def log_map(rotation: ArrayLike) -> Array: ...
 def log_map(rotation: ArrayLike) -> Array:
     """Rotation vectors (..., 3), angle in [0, pi], of rotation matrices (..., 3, 3).
 
@@ -143,7 +173,7 @@ def log_map(rotation: ArrayLike) -> Array:
     phi = np.where(forward, ratio_forward, ratio_backward)[..., None] * v
     near_pi = (~forward) & (np.real(sine_squared) < 1e-8)
     if np.any(near_pi):
-        phi = np.array(phi, copy=True)
+        phi = phi.copy(order="K")
         symmetric = 0.5 * (q[near_pi] + np.swapaxes(q[near_pi], -1, -2)) + np.eye(3)  # = 2 n n^T at a = pi
         column = np.argmax(np.real(np.diagonal(symmetric, axis1=-2, axis2=-1)), axis=-1)
         axis = np.take_along_axis(symmetric, column[..., None, None], axis=-1)[..., 0]
@@ -154,6 +184,12 @@ def log_map(rotation: ArrayLike) -> Array:
     return phi
 
 
+@overload
+def left_jacobian(rotation_vector: FloatArray) -> FloatArray: ...
+@overload
+def left_jacobian(rotation_vector: ComplexArray) -> ComplexArray: ...
+@overload
+def left_jacobian(rotation_vector: ArrayLike) -> Array: ...
 def left_jacobian(rotation_vector: ArrayLike) -> Array:
     """J(phi) (..., 3, 3): the spatial spin of exp(hat(phi)) produced by d phi."""
     phi = np.asarray(rotation_vector)
@@ -167,6 +203,12 @@ def left_jacobian(rotation_vector: ArrayLike) -> Array:
     )
 
 
+@overload
+def left_jacobian_inverse(rotation_vector: FloatArray) -> FloatArray: ...
+@overload
+def left_jacobian_inverse(rotation_vector: ComplexArray) -> ComplexArray: ...
+@overload
+def left_jacobian_inverse(rotation_vector: ArrayLike) -> Array: ...
 def left_jacobian_inverse(rotation_vector: ArrayLike) -> Array:
     """J(phi)^-1 (..., 3, 3): d phi produced by a spatial spin of exp(hat(phi))."""
     phi = np.asarray(rotation_vector)
@@ -176,7 +218,7 @@ def left_jacobian_inverse(rotation_vector: ArrayLike) -> Array:
     return identity - 0.5 * skew + _inverse_jacobian_coefficient(x)[..., None, None] * (skew @ skew)
 
 
-def rotation_about(axis: ArrayLike, angle: float) -> NDArray[np.float64]:
+def rotation_about(axis: ArrayLike, angle: float) -> FloatArray:
     """Rotation matrix (3, 3) by ``angle`` (rad, right-handed) about the unit vector ``axis``."""
     direction = np.asarray(axis, dtype=float)
     direction = direction / np.linalg.norm(direction)
