@@ -78,7 +78,8 @@ class BeamModel:
         With the end compliance in Saint-Venant kinematics: strain map minus compliance of each element's section about its
         reference point (`SectionProperties.strain_map`), nonzero in the shear-force columns. The
         reported section motion integrates the strains (S + correction) R, the kinematics in which the
-        end compliance is defined; the equilibrium uses S alone. Zero without an end compliance.
+        end compliance is defined; the equilibrium uses S alone. Zero without an end compliance (the
+        default; a single (6, 6) map is given to every element).
     k45_scale
         The bend-twist correction of the torsion/vertical-bending coupling K45 the stiffness carries
         (seed paper §4.3: 0.74; 1: none).
@@ -95,7 +96,7 @@ class BeamModel:
     displaced_areas: FloatArray
     buoyancy_centers: FloatArray
     root_compliance: FloatArray = field(default_factory=lambda: np.zeros((6, 6)))
-    strain_corrections: FloatArray | None = None
+    strain_corrections: FloatArray = field(default_factory=lambda: np.zeros((6, 6)))
     k45_scale: float = 1.0
     info: dict = field(default_factory=dict, compare=False)
 
@@ -114,8 +115,8 @@ class BeamModel:
             "buoyancy_centers": (n, 2),
             "root_compliance": (6, 6),
         }
-        if self.strain_corrections is None:
-            object.__setattr__(self, "strain_corrections", np.zeros((n, 6, 6)))
+        if np.shape(self.strain_corrections) == (6, 6):
+            object.__setattr__(self, "strain_corrections", np.broadcast_to(self.strain_corrections, (n, 6, 6)).copy())
         arrays["strain_corrections"] = (n, 6, 6)
         for name, shape in arrays.items():
             value = np.asarray(getattr(self, name), dtype=float)
@@ -176,7 +177,7 @@ class BeamModel:
     @property
     def compliance(self) -> FloatArray:
         """Section compliance (n_elements, 6, 6) about the reference line, section order."""
-        return np.linalg.inv(self.stiffness)
+        return np.asarray(np.linalg.inv(self.stiffness), dtype=np.float64)
 
     def section_offsets(self, section_points: ArrayLike, elements: ArrayLike | None = None) -> FloatArray:
         """Global offsets (n, 3) from the reference line to section points.
@@ -314,7 +315,7 @@ def beam_model(
         strain_corrections=(
             _strain_corrections(per_element, references)
             if end_compliance is not None and saint_venant_kinematics
-            else None
+            else np.zeros((6, 6))
         ),
         k45_scale=float(k45_scale),
         info=dict(info or {}),

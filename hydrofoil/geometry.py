@@ -283,8 +283,8 @@ class Foil:
         """True when the section, chord and orientation do not vary along the span."""
         return self.tip_chord_ratio == 1.0 and self.tip_twist_deg == 0.0
 
-    def chord_at(self, y: FloatArray) -> FloatArray:
-        """Chord (m) at span stations y (m)."""
+    def chord_at(self, y: float | FloatArray) -> FloatArray:
+        """Chord (m) at span stations y (m): one station (a 0-d array back) or an array of them."""
         eta = np.asarray(y, dtype=float) / self.span
         return self.chord * (1.0 + (self.tip_chord_ratio - 1.0) * eta)
 
