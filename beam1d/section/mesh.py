@@ -236,5 +236,8 @@ def i_section_mesh(width: float, depth: float, wall: float, material: Orthotropi
     renumbered[used] = np.arange(len(used))
     nodes = np.column_stack([grid_x.ravel(), grid_z.ravel()])[used]
     stiffness = global_stiffness(material, np.eye(3))
-    group = ElementGroup(ElementKind.QUAD4, renumbered[quads], stiffness, material.density, 0)
+    n = len(quads)
+    group = ElementGroup(
+        ElementKind.QUAD4, renumbered[quads], stiffness, np.full(n, material.density), np.zeros(n, dtype=np.int64)
+    )
     return SectionMesh(nodes, (group,), ("material",), {"kind": "I section"})

@@ -63,8 +63,10 @@ from beam1d.section.model import Section
 from beam1d.settings import SectionMeshSettings
 from foiltools import gmsh_session
 from foiltools.errors import InputError
+from hydrofoil.case import Skin
 from hydrofoil.geometry import polygon_properties
 from hydrofoil.laminates import AngleReference, Laminate, local_ply_angles
+from hydrofoil.materials import OrthotropicMaterial
 
 __all__ = ["CORE_AXES", "SectionMeshEstimate", "estimate_section_mesh", "mesh_section"]
 
@@ -400,10 +402,10 @@ def _stack_layers(section: Section, elements_per_ply: int) -> _Layers:
     """Rule 2: the through-thickness levels of the skin (the union of the ply interfaces), its sub-layers."""
     if section.skin is None:
         return _Layers(np.zeros(1), np.zeros(1), np.zeros(0, dtype=np.int64), np.zeros((0, 0), dtype=np.int64))
-    depths = [0.0]
+    interface_depths = [0.0]
     for region in section.skin.regions:
-        depths += np.cumsum([ply.thickness for ply in region.laminate.plies]).tolist()
-    depths = np.sort(np.asarray(depths))
+        interface_depths += np.cumsum([ply.thickness for ply in region.laminate.plies]).tolist()
+    depths = np.sort(np.asarray(interface_depths))
     tolerance = 1e-9 * depths[-1]
     levels = depths[np.concatenate([[True], np.diff(depths) > tolerance])]
     n_union = len(levels) - 1
@@ -497,7 +499,7 @@ class _PlyAssignment:
         )
 
 
-def _column_nodes(section: Section, stations: _Stations, layers: _Layers) -> FloatArray:
+def _column_nodes(section: Section, skin: Skin, stations: _Stations, layers: _Layers) -> FloatArray:
     """Rule 2: the nodes (n_stations, n_levels, 2) of every station's column, from outer to inner point, m.
 
     The levels are a fraction of the column everywhere, except in sharp-corner wedges (rule 4).
@@ -506,13 +508,13 @@ def _column_nodes(section: Section, stations: _Stations, layers: _Layers) -> Flo
     length = np.linalg.norm(column, axis=1)
     position = layers.fractions[None, :] * length[:, None]
     if stations.wedge.any():
-        position = _compress_wedge_columns(section, stations, layers, position, length)
+        position = _compress_wedge_columns(section, skin, stations, layers, position, length)
     direction = column / np.where(length > 0, length, 1.0)[:, None]
     return stations.outer[:, None, :] + position[:, :, None] * direction[:, None, :]
 
 
 def _compress_wedge_columns(
-    section: Section, stations: _Stations, layers: _Layers, position: FloatArray, length: FloatArray
+    section: Section, skin: Skin, stations: _Stations, layers: _Layers, position: FloatArray, length: FloatArray
 ) -> FloatArray:
     """Rule 4: node depths (n_stations, n_levels) with the wedge columns (of lengths (n_stations,)) compressed.
 
@@ -520,7 +522,7 @@ def _compress_wedge_columns(
     levels are compressed first; where there is no room the plies share what there is.
     """
     level_depth = layers.fractions * layers.depth
-    contour, skin = section.contour, section.skin
+    contour = section.contour
     station_region = skin.region_indices(*contour.region_coordinates(stations.arc))
     region_thickness = np.array([region.laminate.thickness for region in skin.regions] + [layers.depth])
     thickness = region_thickness[station_region]  # index -1 (no region) takes the full depth
@@ -546,11 +548,11 @@ def _column_quadrilaterals(ids: IntArray) -> IntArray:
     )[:, 0]
 
 
-def _column_regions(section: Section, stations: _Stations) -> IntArray:
+def _column_regions(section: Section, skin: Skin, stations: _Stations) -> IntArray:
     """Rule 2: the skin region (n_columns,) containing each column's mid-point; every column needs one."""
     contour = section.contour
     mid_arc = stations.arc + 0.5 * np.mod(np.roll(stations.arc, -1) - stations.arc, contour.perimeter)
-    region = section.skin.region_indices(*contour.region_coordinates(mid_arc))
+    region = skin.region_indices(*contour.region_coordinates(mid_arc))
     if np.any(region < 0):
         first = _points_at(contour, mid_arc[region < 0][:1])[0]
         raise InputError(
@@ -561,9 +563,9 @@ def _column_regions(section: Section, stations: _Stations) -> IntArray:
     return region
 
 
-def _ply_angles(section: Section, laminate: Laminate, axis1: FloatArray, axis3: FloatArray) -> FloatArray:
+def _ply_angles(skin: Skin, laminate: Laminate, axis1: FloatArray, axis3: FloatArray) -> FloatArray:
     """Ply angles (n_columns, n_plies) of a laminate in columns of axes 1 and 3 (n_columns, 3), deg."""
-    if section.skin.angle_reference is AngleReference.PLANFORM:
+    if skin.angle_reference is AngleReference.PLANFORM:
         return local_ply_angles(laminate.angles_deg, axis1, axis3)
     return np.broadcast_to(laminate.angles_deg, (len(axis1), len(laminate.plies)))
 
@@ -576,7 +578,7 @@ def _ply_axes(angle_deg: FloatArray, axis1: FloatArray, axis2: FloatArray, axis3
     return np.stack([fibre, transverse, axis3], axis=-1)
 
 
-def _assign_plies(section: Section, layers: _Layers, outer: FloatArray, region: IntArray) -> _PlyAssignment:
+def _assign_plies(section: Section, skin: Skin, layers: _Layers, outer: FloatArray, region: IntArray) -> _PlyAssignment:
     """Rule 2: each element of the columns takes its region's ply in its column's frame, or the core below.
 
     ``outer`` (n_stations, 2) are the stations, ``region`` (n_columns,) the region of each column.
@@ -592,12 +594,12 @@ def _assign_plies(section: Section, layers: _Layers, outer: FloatArray, region: 
         density[~present] = section.core.density
     label_names = ["core"]
     label_of: dict[tuple[str, int], int] = {}
-    for r, skin_region in enumerate(section.skin.regions):
+    for r, skin_region in enumerate(skin.regions):
         columns = np.nonzero(region == r)[0]
         if not len(columns):
             continue
         laminate = skin_region.laminate
-        angles = _ply_angles(section, laminate, axis1[columns], axis3[columns])
+        angles = _ply_angles(skin, laminate, axis1[columns], axis3[columns])
         for p, layer_ply in enumerate(laminate.plies):
             axes = _ply_axes(angles[:, p], axis1[columns], axis2[columns], axis3[columns])
             column_stiffness = global_stiffness(layer_ply.material, axes)
@@ -613,12 +615,12 @@ def _assign_plies(section: Section, layers: _Layers, outer: FloatArray, region: 
     return _PlyAssignment(stiffness, density, labels, filled, tuple(label_names))
 
 
-def _lay_skin(section: Section, stations: _Stations, layers: _Layers) -> _Skin:
+def _lay_skin(section: Section, skin: Skin, stations: _Stations, layers: _Layers) -> _Skin:
     """Rules 2, 4 and 6 for the skin: its nodes merged, its elements with their plies, checked."""
     extent = float(np.ptp(section.contour.points, axis=0).max())
-    nodes, ids = _merged_nodes(_column_nodes(section, stations, layers), 1e-9 * extent)
-    region = _column_regions(section, stations)
-    plies = _assign_plies(section, layers, stations.outer, region)
+    nodes, ids = _merged_nodes(_column_nodes(section, skin, stations, layers), 1e-9 * extent)
+    region = _column_regions(section, skin, stations)
+    plies = _assign_plies(section, skin, layers, stations.outer, region)
     quads = _column_quadrilaterals(ids)[plies.filled]
     genuine, triangles, is_quad, is_triangle = _collapse_degenerate(quads)
     _check_skin_elements(section, nodes, genuine, triangles)
@@ -669,21 +671,21 @@ def _skin_inner_boundary(section: Section, stations: _Stations, ids: IntArray, n
     return _CoreBoundary(np.asarray(inner_loop), inner_points)
 
 
-def _mesh_core(section: Section, skin: _Skin, settings: SectionMeshSettings) -> _Part:
+def _mesh_core(core: OrthotropicMaterial, skin: _Skin, settings: SectionMeshSettings) -> _Part:
     """Rule 5: the core meshed inside the skin's inner boundary, numbered after the skin's nodes."""
     boundary = skin.core_boundary
     interior, triangles, quads = _mesh_polygon(
         boundary.points, settings.core_element_size, settings.core_growth, settings.core_quadrilaterals
     )
     mapping = np.concatenate([boundary.ids, len(skin.part.nodes) + np.arange(len(interior))])
-    core_stiffness = global_stiffness(section.core, CORE_AXES)
+    core_stiffness = global_stiffness(core, CORE_AXES)
 
     def core_elements(connectivity: IntArray) -> _Elements:
         n = len(connectivity)
         return _Elements(
             mapping[connectivity],
             np.broadcast_to(core_stiffness, (n, 6, 6)),
-            np.full(n, section.core.density),
+            np.full(n, core.density),
             np.zeros(n, dtype=np.int64),
         )
 
@@ -1016,9 +1018,9 @@ def mesh_section(section: Section, settings: SectionMeshSettings | None = None) 
     settings = settings or SectionMeshSettings()
     layers = _stack_layers(section, settings.elements_per_ply)
     stations = _stations(section.contour, settings, layers.depth)
-    skin = _lay_skin(section, stations, layers) if section.skin is not None else _bare_contour(stations)
+    skin = _lay_skin(section, section.skin, stations, layers) if section.skin is not None else _bare_contour(stations)
     skin_time = time.perf_counter()
-    core = _mesh_core(section, skin, settings) if section.core is not None else None
+    core = _mesh_core(section.core, skin, settings) if section.core is not None else None
     core_time = time.perf_counter()
     nodes, groups = _assembled([skin.part] if core is None else [skin.part, core])
     times = {"skin": skin_time - start, "core": core_time - skin_time, "mesh": time.perf_counter() - start}
