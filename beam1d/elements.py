@@ -85,7 +85,7 @@ def element_constitutive(model: BeamModel) -> FloatArray:
     corrected = compliance.copy()
     corrected[:, :3, :3] += (model.lengths**2 / 12.0)[:, None, None] * correction
     corrected = 0.5 * (corrected + np.swapaxes(corrected, 1, 2))
-    return np.linalg.inv(corrected)
+    return np.asarray(np.linalg.inv(corrected), dtype=np.float64)
 
 
 def linear_strain_matrix(model: BeamModel) -> FloatArray:

@@ -111,7 +111,7 @@ class SectionProperties:
     @property
     def stiffness(self) -> FloatArray:
         """Timoshenko stiffness K = S^-1 (6, 6) about the section origin."""
-        return np.linalg.inv(0.5 * (self.compliance + self.compliance.T))
+        return np.asarray(np.linalg.inv(0.5 * (self.compliance + self.compliance.T)), dtype=np.float64)
 
     def compliance_about(self, point: ArrayLike) -> FloatArray:
         """Compliance (6, 6) about another reference point (x, z), m."""
@@ -120,7 +120,7 @@ class SectionProperties:
 
     def stiffness_about(self, point: ArrayLike) -> FloatArray:
         """Stiffness (6, 6) about another reference point (x, z), m."""
-        return np.linalg.inv(self.compliance_about(point))
+        return np.asarray(np.linalg.inv(self.compliance_about(point)), dtype=np.float64)
 
     @property
     def shear_center(self) -> FloatArray:

@@ -301,7 +301,7 @@ class WarpingSolver:
         d_x = -z_columns @ d_y
         rhs_u = (c.T @ d_x - c @ d_x) + l @ d_y
         w1 = self._solve(rhs_u)
-        y = np.linalg.solve(schur, np.eye(6) - l.T @ d_x - r.T @ w1)
+        y = np.asarray(np.linalg.solve(schur, np.eye(6) - l.T @ d_x - r.T @ w1), dtype=np.float64)
         x = w1 - z_columns @ y
         return x, d_x, y
 
