@@ -15,6 +15,7 @@ frame (an orthotropic solid is mirror-symmetric, so the frame's handedness does 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
@@ -23,6 +24,9 @@ from numpy.typing import NDArray
 from fem3d.mesh import FoilMesh
 from fem3d.settings import SolidElement
 from hydrofoil import OrthotropicMaterial, rotated_stiffness
+
+if TYPE_CHECKING:  # scikit-fem is imported where a space is built (no work at import)
+    from skfem import CellBasis, MeshTet
 
 __all__ = ["CORE_MATERIAL_AXES", "FoamSpace", "core_stiffness", "foam_body_force", "foam_space", "foam_stiffness"]
 
@@ -55,8 +59,8 @@ class FoamSpace:
 
     mesh: FoilMesh
     element: SolidElement
-    skfem_mesh: object
-    basis: object
+    skfem_mesh: MeshTet
+    basis: CellBasis
     n_scalar_dofs: int
     edges: IntArray
 

@@ -211,7 +211,7 @@ def membrane_stiffness(skin: SkinSurface, membrane: FloatArray, n_points: int | 
     dndy = (x[:, c_idx] - x[:, b_idx]) / (2.0 * area[:, None])
     # strain = B u with u the 9 global translations: eps11 = dN/dx e1.u, eps22 = dN/dy e2.u,
     # gamma12 = dN/dy e1.u + dN/dx e2.u
-    bmat = np.zeros((len(faces), 3, 3, 3))
+    bmat: FloatArray = np.zeros((len(faces), 3, 3, 3))  # reshaped to (n, 3, 9) below
     bmat[:, 0] = dndx[:, :, None] * e1[:, None, :]
     bmat[:, 1] = dndy[:, :, None] * e2[:, None, :]
     bmat[:, 2] = dndy[:, :, None] * e1[:, None, :] + dndx[:, :, None] * e2[:, None, :]

@@ -261,7 +261,7 @@ def _blocks_to_csr(data: FloatArray, block_rows: NDArray, block_cols: NDArray, n
     block = block_start[scalar_row // 6] + offset
     segments = 6 * block + scalar_row % 6  # row i of block b is segment 6 b + i of data.reshape(-1, 6)
     values = data.reshape(-1, 6)[segments].ravel()
-    index_type = np.int32 if 6 * total < 2**31 - 1 else np.int64
+    index_type: type[np.signedinteger] = np.int32 if 6 * total < 2**31 - 1 else np.int64
     indices = (6 * block_cols[block].astype(index_type)[:, None] + np.arange(6, dtype=index_type)).ravel()
     indptr = (6 * row_start).astype(index_type)
     return sp.csr_matrix((values, indices, indptr), shape=(6 * n, 6 * n))
@@ -377,10 +377,11 @@ def shell_edge_load(mesh: ShellMesh, edges: ArrayLike, force_per_length: ArrayLi
     alpha = 1.5 if k == 3 else 1.0
     moment = (alpha * np.sum(force * outward, axis=1) * length**2 / 12.0)[:, None] * normals
     load = np.zeros((n, 6))
-    np.add.at(load, (i, slice(0, 3)), 0.5 * length[:, None] * force)
-    np.add.at(load, (j, slice(0, 3)), 0.5 * length[:, None] * force)
-    np.add.at(load, (j, slice(3, 6)), moment)
-    np.add.at(load, (i, slice(3, 6)), -moment)
+    nodal_forces, nodal_moments = load[:, :3], load[:, 3:]  # views: accumulated into load in place
+    np.add.at(nodal_forces, i, 0.5 * length[:, None] * force)
+    np.add.at(nodal_forces, j, 0.5 * length[:, None] * force)
+    np.add.at(nodal_moments, j, moment)
+    np.add.at(nodal_moments, i, -moment)
     return load.ravel()
 
 

@@ -130,8 +130,7 @@ def structured_mesh(
     s, t = np.meshgrid(np.linspace(0.0, 1.0, n1 + 1), np.linspace(0.0, 1.0, n2 + 1), indexing="ij")
     parameters = np.column_stack([s.ravel(), t.ravel()])
     nodes = np.asarray(mapping(parameters[:, 0], parameters[:, 1]), dtype=float)
-    i, j = np.meshgrid(np.arange(n1), np.arange(n2), indexing="ij")
-    i, j = i.ravel(), j.ravel()
+    i, j = (grid.ravel() for grid in np.meshgrid(np.arange(n1), np.arange(n2), indexing="ij"))
     n00 = i * (n2 + 1) + j
     n10, n11, n01 = n00 + (n2 + 1), n00 + (n2 + 2), n00 + 1
     quads = np.column_stack([n00, n10, n11, n01])
@@ -416,8 +415,7 @@ def foil_skin_mesh(
     count = len(profile)
     stations = np.linspace(0.0, case.foil.span, n_span + 1)
     nodes = np.concatenate([case.foil.section_to_global(float(y), profile) for y in stations])
-    i, j = np.meshgrid(np.arange(count), np.arange(n_span), indexing="ij")
-    i, j = i.ravel(), j.ravel()
+    i, j = (grid.ravel() for grid in np.meshgrid(np.arange(count), np.arange(n_span), indexing="ij"))
     here, ahead = j * count + i, j * count + (i + 1) % count
     # Contour counter-clockwise in (x, z): (span step) x (contour step) points outward.
     quads = np.column_stack([here, here + count, ahead + count, ahead])
