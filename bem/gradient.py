@@ -17,11 +17,15 @@ written for any quad mesh (cube-spheres, spheroids with polar triangles, deforme
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from bem.meshes import PanelMesh
+
+if TYPE_CHECKING:  # scipy.sparse is imported where a matrix is built
+    from scipy.sparse import csr_matrix
 
 __all__ = ["SurfaceGradient", "surface_gradient"]
 
@@ -41,7 +45,7 @@ class SurfaceGradient:
         Gradient change per unit normal derivative dphi/dn on the same panel.
     """
 
-    matrix: object
+    matrix: csr_matrix
     normal_coupling: FloatArray
 
     def __call__(self, values: ArrayLike, normal_derivative: ArrayLike | None = None) -> FloatArray:
@@ -63,7 +67,7 @@ class SurfaceGradient:
         """The normal coupling (len(panels), 3) of some panels."""
         return self.normal_coupling[np.asarray(panels, dtype=np.int64)]
 
-    def rows(self, panels: IntArray):
+    def rows(self, panels: IntArray) -> csr_matrix:
         """The (3 len(panels), n) CSR block of some panels (component-major inside each panel)."""
         panels = np.asarray(panels, dtype=np.int64)
         index = (3 * panels[:, None] + np.arange(3)[None, :]).reshape(-1)

@@ -308,9 +308,9 @@ def potential_influence(
         stop = min(m, start + step)
         axes = None if line_axes is None else np.asarray(line_axes, dtype=float)[start:stop]
         s, d = _potential_chunk(points[start:stop], axes, geometry, far_field_factor, source, doublet)
-        if source:
+        if out_s is not None:
             out_s[start:stop] = s
-        if doublet:
+        if out_d is not None:
             out_d[start:stop] = d
     return _finish_outputs(out_s, out_d, source_weights, scale, out_source, out_doublet)
 
@@ -412,8 +412,8 @@ def velocity_influence(
     for start in range(0, m, step):
         stop = min(m, start + step)
         s, d = _velocity_chunk(points[start:stop], directions[start:stop], geometry, far_field_factor, source, doublet)
-        if source:
+        if out_s is not None:
             out_s[start:stop] = s
-        if doublet:
+        if out_d is not None:
             out_d[start:stop] = d
     return _finish_outputs(out_s, out_d, source_weights, scale, out_source, out_doublet)

@@ -786,6 +786,7 @@ class _Block:
         self.array = array
         located = _located(array)
         self.copy_back = located is None
+        self.base: np.ndarray  # the array itself, the matrix it is a block of, or a scratch base
         self.base, self.row, self.column = (np.empty((m, n)), 0, 0) if located is None else located
 
     @classmethod

@@ -11,12 +11,16 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from bem.settings import BemSettings, FreeSurfaceSettings
 from foiltools.errors import InputError
+
+if TYPE_CHECKING:  # scipy.sparse is imported where a matrix is built
+    from scipy.sparse import csr_matrix
 
 __all__ = [
     "FreeSurfaceGrid",
@@ -402,8 +406,7 @@ def foil_panel_mesh(
     def vertex(i: IntArray, j: IntArray) -> IntArray:
         return j * n_around + np.mod(i, n_around)
 
-    i, j = np.meshgrid(np.arange(n_around), np.arange(n_span), indexing="xy")
-    i, j = i.reshape(-1), j.reshape(-1)
+    i, j = (grid.reshape(-1) for grid in np.meshgrid(np.arange(n_around), np.arange(n_span), indexing="xy"))
     side = np.column_stack([vertex(i, j), vertex(i, j + 1), vertex(i + 1, j + 1), vertex(i + 1, j)])
     k = np.arange(n_side)
     upper_a, upper_b = k, k + 1
@@ -459,8 +462,7 @@ def wake_mesh(foil: PanelMesh, length: float, panels: int = 1, direction: ArrayL
     m = len(edge) - 1
     offsets = np.linspace(0.0, length, panels + 1)
     vertices = (edge[None, :, :] + offsets[:, None, None] * unit).reshape(-1, 3)
-    row, strip = np.meshgrid(np.arange(panels), np.arange(m), indexing="ij")
-    row, strip = row.reshape(-1), strip.reshape(-1)
+    row, strip = (grid.reshape(-1) for grid in np.meshgrid(np.arange(panels), np.arange(m), indexing="ij"))
 
     def w(r: IntArray, s: IntArray) -> IntArray:
         return r * (m + 1) + s
@@ -506,8 +508,7 @@ class FreeSurfaceGrid:
         nx, ny = len(x) - 1, len(y) - 1
         gx, gy = np.meshgrid(x, y, indexing="xy")
         vertices = np.column_stack([gx.reshape(-1), gy.reshape(-1), np.zeros(gx.size)])
-        i, j = np.meshgrid(np.arange(nx), np.arange(ny), indexing="xy")
-        i, j = i.reshape(-1), j.reshape(-1)
+        i, j = (grid.reshape(-1) for grid in np.meshgrid(np.arange(nx), np.arange(ny), indexing="xy"))
 
         def v(a: IntArray, b: IntArray) -> IntArray:
             return b * (nx + 1) + a
@@ -554,7 +555,7 @@ class FreeSurfaceGrid:
             sources[i] = np.maximum(i - np.arange(4), 0)  # ghost points carry the first value
         return weights, sources
 
-    def upstream_second_derivative(self):
+    def upstream_second_derivative(self) -> csr_matrix:
         """The upstream four-point operator D (N_F, N_F) of `upstream_stencil` as a scipy CSR matrix."""
         import scipy.sparse
 
@@ -569,7 +570,7 @@ class FreeSurfaceGrid:
     def along_x_derivative(self, values: ArrayLike) -> FloatArray:
         """d/dx of panel values (N_F,) along the rows (second-order central, one-sided at the ends)."""
         nx, ny = self.shape
-        grid = np.asarray(values, dtype=float).reshape(ny, nx)
+        grid: FloatArray = np.asarray(values, dtype=float).reshape(ny, nx)  # one axis: one derivative back
         return np.gradient(grid, self.x_centres, axis=1, edge_order=2).reshape(-1)
 
 
@@ -578,7 +579,7 @@ def _second_derivative_weights(offsets: FloatArray) -> FloatArray:
     powers = np.vstack([offsets**p for p in range(len(offsets))])
     target = np.zeros(len(offsets))
     target[2] = 2.0
-    return np.linalg.solve(powers, target)
+    return np.asarray(np.linalg.solve(powers, target), dtype=np.float64)
 
 
 def free_surface_grid(
@@ -647,14 +648,14 @@ def sphere_mesh(radius: float = 1.0, panels_per_edge: int = 18, centre: ArrayLik
     angles = np.tan(np.linspace(-math.pi / 4, math.pi / 4, n + 1))
     a, b = np.meshgrid(angles, angles, indexing="ij")
     ones = np.ones_like(a)
-    faces = []
+    faces: list[FloatArray] = []
     for axis in range(3):
         for sign in (1.0, -1.0):
-            coordinates = [None, None, None]
-            coordinates[axis] = sign * ones
+            coordinates = np.empty((*a.shape, 3))
+            coordinates[..., axis] = sign * ones
             others = [k for k in range(3) if k != axis]
-            coordinates[others[0]], coordinates[others[1]] = a, b
-            faces.append(np.stack(coordinates, axis=-1))
+            coordinates[..., others[0]], coordinates[..., others[1]] = a, b
+            faces.append(coordinates)
     points = np.concatenate([f.reshape(-1, 3) for f in faces])
     points = points / np.linalg.norm(points, axis=1, keepdims=True)
     rounded = np.round(points, 12)
@@ -662,17 +663,16 @@ def sphere_mesh(radius: float = 1.0, panels_per_edge: int = 18, centre: ArrayLik
     inverse = inverse.reshape(-1)
     vertices = np.zeros((len(unique), 3))
     vertices[inverse] = points
-    quads = []
+    face_quads: list[IntArray] = []
     for face in range(6):
         base = face * (n + 1) ** 2
-        i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
-        i, j = i.reshape(-1), j.reshape(-1)
+        i, j = (grid.reshape(-1) for grid in np.meshgrid(np.arange(n), np.arange(n), indexing="ij"))
 
         def idx(p: IntArray, q: IntArray, base: int = base) -> IntArray:
             return base + p * (n + 1) + q
 
-        quads.append(np.column_stack([idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1)]))
-    quads = inverse[np.vstack(quads)]
+        face_quads.append(np.column_stack([idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1)]))
+    quads = inverse[np.vstack(face_quads)]
     corners = vertices[quads]
     normal = np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 1])
     inward = np.einsum("ij,ij->i", normal, corners.mean(axis=1)) < 0
@@ -716,8 +716,7 @@ def spheroid_mesh(semi_axis: float, radius: float, n_axial: int = 40, n_around: 
     last = np.column_stack(
         [ring(n_axial - 1, k), ring(n_axial - 1, k + 1), np.full(n_around, north), np.full(n_around, north)]
     )
-    quads = [first, *middle, last]
-    quads = np.vstack(quads)
+    quads = np.vstack([first, *middle, last])
     corners = vertices[quads]
     normal = np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 1])
     if np.einsum("ij,ij->i", normal, corners.mean(axis=1)).sum() < 0:
