@@ -22,6 +22,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,7 +31,10 @@ from bem.gradient import SurfaceGradient
 from bem.krylov import KrylovSolution
 from bem.meshes import PanelMesh, TrailingEdge
 from bem.settings import BemSettings, KuttaCondition
-from foiltools.errors import ConvergenceError
+from foiltools.errors import ConvergenceError, InputError
+
+if TYPE_CHECKING:  # scipy.sparse is imported where a matrix is built
+    from scipy.sparse import csr_matrix
 
 __all__ = [
     "KuttaRows",
@@ -110,6 +114,13 @@ class TrailingEdgeVelocities:
     lower_slope: FloatArray
 
 
+def _trailing_edge(body: PanelMesh) -> TrailingEdge:
+    """The body's trailing edge: the Kutta condition holds on lifting bodies only."""
+    if body.trailing_edge is None:
+        raise InputError(f"{body.name}.trailing_edge", "the Kutta condition needs a lifting body (a TrailingEdge)")
+    return body.trailing_edge
+
+
 def _side_velocity(body, gradient, free_stream, panels, solution, sensitivity) -> tuple[FloatArray, FloatArray]:
     n_body = body.n_panels
     normals = body.normals[panels]
@@ -141,7 +152,7 @@ def trailing_edge_velocities(
         d solution / d delta.
     """
     free_stream = np.array([speed, 0.0, 0.0])
-    trailing = body.trailing_edge
+    trailing = _trailing_edge(body)
     upper = _side_velocity(body, gradient, free_stream, trailing.upper_panels, solution, sensitivity)
     lower = _side_velocity(body, gradient, free_stream, trailing.lower_panels, solution, sensitivity)
     return TrailingEdgeVelocities(*upper, *lower)
@@ -166,7 +177,7 @@ def pressure_jump(velocities: TrailingEdgeVelocities, delta: FloatArray, speed: 
 
 def pressure_jump_at(body: PanelMesh, gradient: SurfaceGradient, speed: float, solution: FloatArray) -> FloatArray:
     """Cp_upper - Cp_lower (m,) of a solution (N,) (the wake corrections are already in it)."""
-    n_strips = body.trailing_edge.n_strips
+    n_strips = _trailing_edge(body).n_strips
     velocities = trailing_edge_velocities(body, gradient, speed, solution, np.zeros((len(solution), n_strips)))
     return pressure_jump(velocities, np.zeros(n_strips), speed)[0]
 
@@ -243,12 +254,14 @@ class KuttaRows:
 
     upper_velocity: FloatArray
     lower_velocity: FloatArray
-    upper_rows: object
-    lower_rows: object
+    upper_rows: csr_matrix
+    lower_rows: csr_matrix
     factor: float
 
     @classmethod
-    def at(cls, velocities: TrailingEdgeVelocities, gradient: SurfaceGradient, trailing: TrailingEdge, speed: float):
+    def at(
+        cls, velocities: TrailingEdgeVelocities, gradient: SurfaceGradient, trailing: TrailingEdge, speed: float
+    ) -> KuttaRows:
         """J_x at the solution the velocities were built from (their offsets)."""
         return cls(
             velocities.upper_offset,
