@@ -32,6 +32,7 @@ import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,6 +41,9 @@ from bem.gradient import SurfaceGradient
 from bem.kernels import PanelGeometry
 from bem.meshes import FreeSurfaceGrid, PanelMesh
 from bem.settings import FreeSurfaceModel, KernelBackend
+
+if TYPE_CHECKING:  # scipy.sparse is imported where a matrix is built
+    from scipy.sparse import csr_matrix
 
 __all__ = [
     "Assembly",
@@ -67,13 +71,20 @@ _X_AXIS = (1.0, 0.0, 0.0)
 _UP = (0.0, 0.0, 1.0)
 
 
-def kernel_functions(backend: KernelBackend):
+#: `bem.kernels.potential_influence` or `velocity_influence` (or its compiled copy): the pair (S, D) or
+#: their derivatives, each None unless asked for (the caller knows which it asked for).
+InfluenceKernel = Callable[..., tuple[Any, Any]]
+
+
+def kernel_functions(backend: KernelBackend) -> tuple[InfluenceKernel, InfluenceKernel]:
     """(potential_influence, velocity_influence) of a backend (numba is imported here, lazily)."""
     if backend is KernelBackend.NUMBA:
-        from bem import kernels_numba as module
-    else:
-        from bem import kernels as module
-    return module.potential_influence, module.velocity_influence
+        from bem import kernels_numba
+
+        return kernels_numba.potential_influence, kernels_numba.velocity_influence
+    from bem import kernels
+
+    return kernels.potential_influence, kernels.velocity_influence
 
 
 @dataclass(frozen=True)
@@ -90,8 +101,8 @@ class Kernels:
         Panel diameters beyond which the multipole expansion replaces the exact integrals.
     """
 
-    potential: Callable
-    velocity: Callable
+    potential: InfluenceKernel
+    velocity: InfluenceKernel
     backend: KernelBackend
     far_field_factor: float
 
@@ -214,7 +225,7 @@ class FreeSurfaceInfluence:
 
     grid: FreeSurfaceGrid
     source_potential: FloatArray
-    second_derivative: object
+    second_derivative: csr_matrix
     far_field_factor: float
     offset_table: FloatArray | None = None
 
@@ -224,7 +235,10 @@ class FreeSurfaceInfluence:
         return self.grid.upstream_stencil()
 
     @functools.cached_property
-    def _spectrum(self) -> tuple[tuple[int, int], NDArray[np.complex128]]:
+    def _spectrum(self) -> tuple[tuple[int, int], NDArray[np.complex128]] | None:
+        """The zero-padded FFT shape and the offset table's spectrum, computed once (None without a table)."""
+        if self.offset_table is None:
+            return None
         import scipy.fft
 
         nx, ny = self.grid.shape
@@ -239,12 +253,13 @@ class FreeSurfaceInfluence:
         zero-padded to at least 3 n - 2 points in each direction (no wrap-around). It agrees with the
         dense product to round-off (about 1e-15 relative) at a small fraction of its memory traffic.
         """
-        if self.offset_table is None:
+        padded_spectrum = self._spectrum
+        if padded_spectrum is None:
             return self.source_potential @ values
         import scipy.fft
 
         nx, ny = self.grid.shape
-        shape, spectrum = self._spectrum
+        shape, spectrum = padded_spectrum
         grid_values = np.asarray(values, dtype=np.float64).reshape(ny, nx, -1)
         transformed = scipy.fft.rfft2(grid_values, s=shape, axes=(0, 1))
         transformed *= spectrum[:, :, None]
@@ -514,17 +529,18 @@ class FreeSurfacePotential:
         The body's known sources' potential.
     wake : (n_fs, n_strips), optional
         The wake strips' potential (None without a wake).
+    influence
+        The free-surface panels' influence on themselves (S).
     """
 
     body: FloatArray
     known: FloatArray
     wake: FloatArray | None
+    influence: FreeSurfaceInfluence
 
-    def evaluate(
-        self, influence: FreeSurfaceInfluence, doublet: FloatArray, sources: FloatArray, wake_doublet: FloatArray
-    ) -> FloatArray:
+    def evaluate(self, doublet: FloatArray, sources: FloatArray, wake_doublet: FloatArray) -> FloatArray:
         """phi_fs (n_fs,), m^2/s, from mu (n_body,), sigma (n_fs,) and mu_w (n_strips,)."""
-        potential = self.body @ doublet - influence.source_product(sources) / FOUR_PI + self.known
+        potential = self.body @ doublet - self.influence.source_product(sources) / FOUR_PI + self.known
         if self.wake is not None:
             potential = potential + self.wake @ wake_doublet
         return potential

@@ -76,7 +76,7 @@ from bem.kutta import (
     trailing_edge_velocities,
     wake_doublets,
 )
-from bem.meshes import PanelMesh, wake_mesh
+from bem.meshes import FreeSurfaceGrid, PanelMesh, TrailingEdge, wake_mesh
 from bem.problem import FlowProblem, check_below_free_surface
 from bem.results import FlowResult, SolveInfo, assemble_result
 from bem.settings import BemSettings, FactorisationPrecision, FreeSurfaceModel, FreeSurfaceSettings, KuttaCondition
@@ -202,7 +202,7 @@ class FlowSolver:
             check_below_free_surface(body)
         if refactorise or self._factorisation is None or self._state is None:
             return self._cold(body)
-        return self._warm(body)
+        return self._warm(body, self._factorisation, self._state)
 
     # --- assembly -------------------------------------------------------------------------------
 
@@ -211,12 +211,18 @@ class FlowSolver:
         grid = self.problem.free_surface_grid
         return 0 if grid is None else grid.mesh.n_panels
 
-    def _free_surface(self) -> FreeSurfaceInfluence:
+    def _free_surface(self, grid: FreeSurfaceGrid) -> FreeSurfaceInfluence:
+        """The influence of the problem's free-surface grid, computed on first use (or the one given)."""
         if self._influence is None:
-            self._influence = free_surface_influence(
-                self.problem.free_surface_grid, self.settings.kernels, self.settings.far_field_factor
-            )
+            self._influence = free_surface_influence(grid, self.settings.kernels, self.settings.far_field_factor)
         return self._influence
+
+    def _system_matrix(self) -> FloatArray:
+        """The matrix (N, N) every assembly writes into, allocated on the first one."""
+        if self._matrix is None:
+            size = self.problem.body.n_panels + self._n_free_surface
+            self._matrix = np.empty((size, size))
+        return self._matrix
 
     def _assemble(self, body: PanelMesh, *, wake_in_matrix: bool = True) -> Assembly:
         """Fill the body rows and columns of the matrix (allocating it on the first call).
@@ -226,16 +232,14 @@ class FlowSolver:
         re-solves), kept aside and applied by `_product` as the rank-m update W (x_upper - x_lower),
         which spares a scattered update of 2 m full matrix columns.
         """
-        problem, kernels = self.problem, self._kernels
+        problem, kernels, matrix = self.problem, self._kernels, self._system_matrix()
         n_body = body.n_panels
-        size = n_body + self._n_free_surface
-        if self._matrix is None:
-            self._matrix = np.empty((size, size))
+        size = len(matrix)
         source_strength = source_strengths(body, problem.condition.speed)
         geometry = PanelGeometry.from_mesh(body)
         gradient = surface_gradient(body)  # before the kernels: sparse work while BLAS threads still spin
         image = image_sign(problem.free_surface)
-        doublet = self._matrix[:n_body, :n_body]
+        doublet = matrix[:n_body, :n_body]
         rhs = np.zeros(size)
         rhs[:n_body], doublet_image = body_block(kernels, body, geometry, source_strength, image, out=doublet)
         trailing = body.trailing_edge
@@ -245,22 +249,25 @@ class FlowSolver:
         if wake is not None:
             columns[:n_body] = wake_columns(kernels, body.centres, wake, n_strips, image)
         free_surface = None
-        if problem.free_surface.has_panels:
-            free_surface = self._assemble_free_surface(body, geometry, source_strength, wake, rhs, columns)
+        if problem.free_surface_grid is not None:  # the models with free-surface panels (FlowProblem)
+            free_surface = self._assemble_free_surface(
+                body, problem.free_surface_grid, geometry, source_strength, wake, rhs, columns
+            )
         # The diagonal of the body block after all the compiled kernels: its row sums call BLAS, whose
         # worker threads keep spinning for a while after a call and would slow a kernel that follows.
         close_body_block(doublet, body.closed, doublet_image)
         del doublet_image
         self._wake_update = None
-        if n_strips and wake_in_matrix:
-            impose_morino_jump(self._matrix, columns, trailing)
-        elif n_strips:
+        if trailing is not None and wake_in_matrix:
+            impose_morino_jump(matrix, columns, trailing)
+        elif trailing is not None:
             self._wake_update = WakeUpdate(columns, trailing.upper_panels, trailing.lower_panels)
         return Assembly(body, wake, gradient, rhs, columns, free_surface)
 
     def _assemble_free_surface(
         self,
         body: PanelMesh,
+        grid: FreeSurfaceGrid,
         geometry: PanelGeometry,
         source_strength: FloatArray,
         wake: PanelMesh | None,
@@ -271,8 +278,8 @@ class FlowSolver:
 
         ``rhs`` (N,) and ``columns`` (N, m), the wake columns, receive their free-surface rows.
         """
-        problem, kernels, influence = self.problem, self._kernels, self._free_surface()
-        matrix, n_body = self._matrix, body.n_panels
+        problem, kernels, influence = self.problem, self._kernels, self._free_surface(grid)
+        matrix, n_body = self._system_matrix(), body.n_panels
         terms = free_surface_terms(problem.free_surface, problem.condition.speed, problem.water.gravity, influence.grid)
         if self._free_surface_geometry is None:
             self._free_surface_geometry = PanelGeometry.from_mesh(influence.grid.mesh)
@@ -284,16 +291,14 @@ class FlowSolver:
         )
         wake_potential = None
         if wake is not None:
-            columns[n_body:], wake_potential = free_surface_wake_rows(
-                kernels, influence, terms, wake, body.trailing_edge.n_strips
-            )
+            columns[n_body:], wake_potential = free_surface_wake_rows(kernels, influence, terms, wake, columns.shape[1])
         if not self._free_surface_filled:
             block = FreeSurfaceBlock(influence, terms)
             block.fill(matrix[n_body:, n_body:], kernels.backend)
             self._free_surface_filled = True
             if influence.offset_table is not None:
                 self._free_surface_block = block
-        return FreeSurfacePotential(self._free_surface_body, known, wake_potential)
+        return FreeSurfacePotential(self._free_surface_body, known, wake_potential, influence)
 
     # --- linear algebra ---------------------------------------------------------------------------
 
@@ -303,7 +308,7 @@ class FlowSolver:
         On a uniform free-surface grid the constant free-surface block is applied by FFT
         (`FreeSurfaceBlock.add_product`); the wake columns kept out of the matrix as a rank-m update.
         """
-        matrix = self._matrix
+        matrix = self._system_matrix()
         if self._free_surface_block is None:
             result = matrix @ vector
         else:
@@ -317,18 +322,24 @@ class FlowSolver:
             result += self._wake_update.product(vector)
         return result
 
-    def _gmres(self, right: FloatArray, start: FloatArray) -> KrylovSolution:
+    def _gmres(self, factorisation: LuFactorisation, right: FloatArray, start: FloatArray) -> KrylovSolution:
         """Solve A x = right by `flexible_gmres` with the cached factorisation as preconditioner.
 
         Stops when ||right - A x|| <= ``gmres_tolerance`` ||right|| or after ``gmres_max_iterations``.
         """
         target = self.settings.gmres_tolerance * float(np.linalg.norm(right))
         return flexible_gmres(
-            self._product, self._factorisation.solve, right, start, target, self.settings.gmres_max_iterations
+            self._product, factorisation.solve, right, start, target, self.settings.gmres_max_iterations
         )
 
     def _coupled_solve(
-        self, assembly: Assembly, solution: FloatArray, delta: FloatArray
+        self,
+        assembly: Assembly,
+        trailing: TrailingEdge,
+        factorisation: LuFactorisation,
+        sensitivity: FloatArray,
+        solution: FloatArray,
+        delta: FloatArray,
     ) -> tuple[KrylovSolution, FloatArray, FloatArray]:
         """The system and the pressure-Kutta condition, linearised at the previous solution, by one GMRES.
 
@@ -343,14 +354,13 @@ class FlowSolver:
 
         Returns the solution of x (with its iterations and convergence), delta and J_x X (m, m).
         """
-        sensitivity = self._state.sensitivity
         size, n_strips = len(solution), len(delta)
         body, speed = assembly.body, self.problem.condition.speed
         velocities = trailing_edge_velocities(body, assembly.gradient, speed, solution, sensitivity)
         jump, jacobian = pressure_jump(velocities, np.zeros(n_strips), speed)
-        kutta_rows = KuttaRows.at(velocities, assembly.gradient, body.trailing_edge, speed)
+        kutta_rows = KuttaRows.at(velocities, assembly.gradient, trailing, speed)
         system = BorderedSystem.with_schur_complement(
-            self._product, self._factorisation.solve, assembly.wake_columns, kutta_rows, sensitivity, jacobian
+            self._product, factorisation.solve, assembly.wake_columns, kutta_rows, sensitivity, jacobian
         )
         right = np.concatenate([assembly.rhs, kutta_rows(solution) - jump])
         target = self.settings.gmres_tolerance * float(np.linalg.norm(assembly.rhs - assembly.wake_columns @ delta))
@@ -375,12 +385,13 @@ class FlowSolver:
         assembly = self._assemble(body)
         times["assembly"] = time.perf_counter() - start
         mark = time.perf_counter()
-        self._factorisation = factorise(self._matrix, settings.precision)
+        matrix = self._system_matrix()
+        self._factorisation = factorisation = factorise(matrix, settings.precision)
         times["factorisation"] = time.perf_counter() - mark
         mark = time.perf_counter()
         n_strips = assembly.wake_columns.shape[1]
         right = np.column_stack([assembly.rhs, -assembly.wake_columns])
-        combined = refined_solve(self._matrix, self._factorisation, right, settings.precision)
+        combined = refined_solve(matrix, factorisation, right, settings.precision)
         base, sensitivity = combined[:, 0], combined[:, 1:]
         times["solve"] = time.perf_counter() - mark
         mark = time.perf_counter()
@@ -394,26 +405,33 @@ class FlowSolver:
         solved = _Solved(assembly, solution, kutta.delta, True, kutta.iterations, kutta.history, 0)
         return self._finish(solved, times, start)
 
-    def _warm(self, body: PanelMesh) -> FlowResult:
-        """Re-assemble the body's rows and columns and solve by GMRES with the stale LU (then Kutta steps)."""
-        settings, state, speed = self.settings, self._state, self.problem.condition.speed
+    def _warm(self, body: PanelMesh, factorisation: LuFactorisation, state: _State) -> FlowResult:
+        """Re-assemble the body's rows and columns and solve by GMRES with the stale LU (then Kutta steps).
+
+        ``factorisation`` and ``state`` are those of the last solve (the cold one's LU and sensitivities).
+        """
+        settings, speed = self.settings, self.problem.condition.speed
         times: dict[str, float] = {}
         start = time.perf_counter()
         assembly = self._assemble(body, wake_in_matrix=False)
         times["assembly"] = time.perf_counter() - start
         times["factorisation"] = 0.0
         mark = time.perf_counter()
-        n_strips = len(state.delta)
-        if n_strips and settings.kutta is KuttaCondition.PRESSURE:
-            first, delta, jacobian = self._coupled_solve(assembly, state.solution.copy(), state.delta.copy())
+        trailing = body.trailing_edge  # a lifting body: its wake strips carry the Kutta corrections delta
+        if trailing is not None and settings.kutta is KuttaCondition.PRESSURE:
+            first, delta, jacobian = self._coupled_solve(
+                assembly, trailing, factorisation, state.sensitivity, state.solution.copy(), state.delta.copy()
+            )
         else:
             delta, jacobian = state.delta.copy(), state.jacobian
-            first = self._gmres(assembly.rhs - assembly.wake_columns @ delta, state.solution.copy())
+            first = self._gmres(factorisation, assembly.rhs - assembly.wake_columns @ delta, state.solution.copy())
         kutta = QuasiNewtonSolution.without_steps(first, delta)
-        if n_strips:
+        if trailing is not None:
             kutta = quasi_newton_kutta(
                 lambda x: pressure_jump_at(body, assembly.gradient, speed, x),
-                lambda corrections, guess: self._gmres(assembly.rhs - assembly.wake_columns @ corrections, guess),
+                lambda corrections, guess: self._gmres(
+                    factorisation, assembly.rhs - assembly.wake_columns @ corrections, guess
+                ),
                 jacobian,
                 state.sensitivity,
                 first,
@@ -442,7 +460,7 @@ class FlowSolver:
         wake_doublet = np.zeros(0) if trailing is None else wake_doublets(doublet, trailing, solved.delta)
         sigma = solved.solution[n_body:]
         if assembly.free_surface is not None:
-            fs_potential = assembly.free_surface.evaluate(self._free_surface(), doublet, sigma, wake_doublet)
+            fs_potential = assembly.free_surface.evaluate(doublet, sigma, wake_doublet)
         else:
             fs_potential = np.zeros(0)
         history = solved.kutta_history
