@@ -27,7 +27,7 @@ import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeGuard
 
 import numpy as np
 
@@ -183,11 +183,11 @@ class DivergenceMonitor:
             f"static divergence: {what}; the dominant eigenvalue of the coupled fixed-point map is "
             f"estimated at {eigenvalue:.4g} > 1 (iteration {newest.iteration})",
             [record.as_dict() for record in records],
-            float(eigenvalue),  # type: ignore[arg-type]
+            eigenvalue,
         )
 
 
-def is_beyond_divergence(eigenvalue: float | None) -> bool:
+def is_beyond_divergence(eigenvalue: float | None) -> TypeGuard[float]:
     """Whether an estimated dominant eigenvalue is that of an unstable equilibrium (> 1; None: unknown)."""
     return eigenvalue is not None and eigenvalue > 1.0
 

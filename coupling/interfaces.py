@@ -207,6 +207,11 @@ class HydrofoilStructure(StructuralModel[StateT], Protocol[StateT]):
         """What preparing the model for coupling took (building, meshing, transfers), s."""
         ...
 
+    @property
+    def model(self) -> Any:
+        """The solver's own model (a `beam1d.BeamModel`, a `fem3d.FoilModel`)."""
+        ...
+
     def with_weight_and_buoyancy(self, condition: Any, water: Any) -> HydrofoilStructure[StateT]:
         """The model with its weight and buoyancy at a flow condition's angle and depth (speed unused)."""
         ...

@@ -276,7 +276,7 @@ def _not_converged(records: Sequence[IterationRecord], scheme: CouplingScheme) -
             f"static divergence: {message}; the dominant eigenvalue of the coupled fixed-point map is "
             f"estimated at {eigenvalue:.4g} > 1",
             history,
-            eigenvalue,  # type: ignore[arg-type]
+            eigenvalue,
         )
     hint = f"; the dominant eigenvalue is estimated at {eigenvalue:.4g} (stable)" if eigenvalue is not None else ""
     return ConvergenceError(message + hint, history)

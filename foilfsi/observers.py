@@ -134,7 +134,7 @@ class ObservedStructure:
     @property
     def model(self) -> Any:
         """The structural model itself (`beam1d.BeamModel` or `fem3d.FoilModel`)."""
-        return self.structure.model  # type: ignore[attr-defined]
+        return self.structure.model
 
     def with_weight_and_buoyancy(self, condition: Any, water: Any) -> ObservedStructure:
         """The observed model with its weight and buoyancy at a condition, remembering into the same list."""

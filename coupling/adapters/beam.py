@@ -119,17 +119,16 @@ class BeamStructure:
             Root chord, m: the tracked point is the mid-chord on the chord line.
         """
         start = time.perf_counter()
+        description: dict[str, Any] = {"model": cls.kind.value, "n_fluid_panels": len(fluid.faces)}
+        forces: PointForceSource
         if coupling.cut_panels:
             tangents = model.tangents
             normals = np.vstack([tangents[:1], 0.5 * (tangents[:-1] + tangents[1:]), tangents[-1:]])
-            forces: PointForceSource = SubfaceForces.from_mesh(
-                fluid.reference_vertices, fluid.faces, model.nodes, normals
-            )
+            subfaces = SubfaceForces.from_mesh(fluid.reference_vertices, fluid.faces, model.nodes, normals)
+            description["n_subfaces"] = subfaces.subdivision.n_subfaces
+            forces = subfaces
         else:
             forces = FaceForces(fluid.reference_centers)
-        description: dict[str, Any] = {"model": cls.kind.value, "n_fluid_panels": len(fluid.faces)}
-        if coupling.cut_panels:
-            description["n_subfaces"] = forces.subdivision.n_subfaces  # type: ignore[attr-defined]
         description.update(
             n_beam_elements=model.n_elements,
             k45_scale=model.k45_scale,

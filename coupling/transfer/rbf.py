@@ -157,7 +157,7 @@ class RadialBasisTransfer:
                 )
             weights = self._global_weights(donor_points, receiver_points)
             return LinearTransfer(sparse.csr_array(weights))
-        return self._local_weights(donor_points, receiver_points)
+        return self._local_weights(donor_points, receiver_points, self.neighbours)
 
     # --- implementation -----------------------------------------------------------------------
 
@@ -183,11 +183,11 @@ class RadialBasisTransfer:
         solution = scipy.linalg.solve(system, right, assume_a="sym")
         return solution[:n].T
 
-    def _local_weights(self, donors: FloatArray, receivers: FloatArray) -> LinearTransfer:
+    def _local_weights(self, donors: FloatArray, receivers: FloatArray, neighbours: int) -> LinearTransfer:
         tree = cKDTree(donors)
         rows_all, columns_all, weights_all = [], [], []
         pending = np.arange(len(receivers))
-        k = int(self.neighbours)  # type: ignore[arg-type]
+        k = neighbours
         # A neighbourhood in one plane (e.g. k points of one section near the leading edge) cannot
         # carry the linear polynomial: those receivers are redone with twice the neighbours.
         while len(pending):
