@@ -30,7 +30,7 @@ from beam1d.model import DOFS_PER_NODE, BeamModel, beam_model, section_frames, s
 from beam1d.output import foil_surface_grid, write_vtu
 from beam1d.reconstruction import BeamStationMotion, displaced_points, station_motion, tip_motion
 from beam1d.settings import BeamClamp, BeamSettings, SectionMeshSettings, read_beam_settings, read_section_mesh_settings
-from beam1d.solvers import BeamSolution, Kinematics, Predictor, solve, solve_linear, solve_nonlinear
+from beam1d.solver import BeamSolution, Kinematics, Predictor, solve, solve_linear, solve_nonlinear
 
 __all__ = [
     "DOFS_PER_NODE",

@@ -19,7 +19,7 @@ from beam1d.loads import named_loads
 from beam1d.model import BeamModel
 from beam1d.reconstruction import station_motion
 from beam1d.settings import BeamSettings
-from beam1d.solvers import solve
+from beam1d.solver import solve
 from foiltools.errors import InputError
 from hydrofoil.bend_twist import fit_bend_twist
 from hydrofoil.case import Case

@@ -40,6 +40,7 @@ from numpy.typing import NDArray
 
 from beam1d.model import DOFS_PER_NODE, BeamModel
 from beam1d.rotations import exp_map, hat, left_jacobian, left_jacobian_inverse, log_map
+from foiltools.arrays import FloatArray
 
 __all__ = [
     "ELEMENT_DOFS",
@@ -57,7 +58,6 @@ __all__ = [
     "to_section_order",
 ]
 
-FloatArray = NDArray[np.float64]
 
 ELEMENT_DOFS = 2 * DOFS_PER_NODE
 _COMPLEX_STEP = 1e-30

@@ -1,4 +1,4 @@
-"""The beam of a case: section analysis, bend-twist correction and the shear-centre reference line.
+"""The beam of a case: section analysis, bend-twist correction and the shear-center reference line.
 
 `beam_from_case` takes the physical case and the beam's own settings (`BeamSettings`, with the
 section mesh's `SectionMeshSettings`), so a beam can be built without a case file's settings.
@@ -11,19 +11,17 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
-from numpy.typing import NDArray
 
 from beam1d.model import BeamModel, beam_model, section_frames
 from beam1d.section.end_effects import EndCompliance
 from beam1d.section.properties import SectionProperties
 from beam1d.settings import BeamClamp, BeamSettings, SectionMeshSettings
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 from hydrofoil.case import Case
 from hydrofoil.properties import section_summary
 
 __all__ = ["beam_from_case", "scaled_bend_twist"]
-
-FloatArray = NDArray[np.float64]
 
 
 def scaled_bend_twist(model: BeamModel, factor: float) -> BeamModel:
@@ -95,9 +93,9 @@ def _element_sections(
 
 
 def _bend_twist_corrected(sections: list[SectionProperties], factor: float) -> list[SectionProperties]:
-    """Every section with K45 scaled by ``factor`` about its shear centre (seed paper §4.3).
+    """Every section with K45 scaled by ``factor`` about its shear center (seed paper §4.3).
 
-    The scaling leaves the shear centre, hence the reference line, in place. Each distinct section is
+    The scaling leaves the shear center, hence the reference line, in place. Each distinct section is
     corrected once (a prismatic foil: one).
     """
     from beam1d.section import bend_twist_corrected  # the section analysis package (lazy: gmsh)
@@ -108,16 +106,16 @@ def _bend_twist_corrected(sections: list[SectionProperties], factor: float) -> l
 
 @dataclass(frozen=True)
 class _ReferenceLine:
-    """The beam's reference line through the sections' shear centres."""
+    """The beam's reference line through the sections' shear centers."""
 
     nodes: FloatArray  # (n + 1, 3) foil frame, m
-    element_centers: FloatArray  # (n, 2) shear centre of each element's section, (x, z) section frame, m
+    element_centers: FloatArray  # (n, 2) shear center of each element's section, (x, z) section frame, m
 
 
 def _shear_center_line(case: Case, y: FloatArray, sections: list[SectionProperties]) -> _ReferenceLine:
-    """The nodes at span stations y (n + 1,), m, on the shear centres of the element sections (n).
+    """The nodes at span stations y (n + 1,), m, on the shear centers of the element sections (n).
 
-    A node takes the shear centre of its adjacent elements (averaged inside the span), mapped to the
+    A node takes the shear center of its adjacent elements (averaged inside the span), mapped to the
     foil frame with `hydrofoil.Foil.section_to_global` (a tapered foil gets a polyline).
     """
     centers = np.array([s.shear_center for s in sections])
@@ -185,7 +183,7 @@ def beam_from_case(
     k45_scale: float | None = None,
     end_compliance: EndCompliance | None = None,
 ) -> BeamModel:
-    """The equivalent beam of a case, clamped at y = 0, along the sections' shear centres.
+    """The equivalent beam of a case, clamped at y = 0, along the sections' shear centers.
 
     Parameters
     ----------
@@ -203,7 +201,7 @@ def beam_from_case(
         element's mid-span.
     k45_scale
         Bend-twist correction factor (default ``settings.k45_scale``), applied to K45 about the
-        shear centre.
+        shear center.
     end_compliance
         The root clamp's warping restraint, used when ``settings.clamp`` holds the warping
         (``BeamClamp.RESTRAINED_WARPING*``; default: `case_end_compliance` of the root section, a few
@@ -211,7 +209,7 @@ def beam_from_case(
 
     Notes
     -----
-    The nodes lie on the shear centres mapped to the foil frame with `hydrofoil.Foil.section_to_global`
+    The nodes lie on the shear centers mapped to the foil frame with `hydrofoil.Foil.section_to_global`
     (so a tapered foil gets a polyline); each section frame has its chord axis along the local chord
     (rotated by the geometric twist). Mass comes from the section analysis; buoyancy acts on the
     displaced (enclosed) area of `hydrofoil.section_summary` at its centroid.
@@ -221,7 +219,7 @@ def beam_from_case(
     y = np.linspace(0.0, case.foil.span, count + 1)
     middle = 0.5 * (y[:-1] + y[1:])
     analysed = _element_sections(case, middle, sections, section_mesh)
-    # the reference line follows the shear centres of the analysed sections; K45 is then scaled about
+    # the reference line follows the shear centers of the analysed sections; K45 is then scaled about
     # them, which leaves the reference line in place
     line = _shear_center_line(case, y, analysed.properties)
     corrected = _bend_twist_corrected(analysed.properties, factor)

@@ -7,7 +7,7 @@ has two parts:
 * forces on **rigid links** (``link_nodes``, ``link_offsets``, ``link_forces``): a force applied at a
   point rigidly attached to a node. Its moment about the node is (R_a r) x F, where r is the
   reference offset and R_a the node's rotation, so under the nonlinear solver the arm turns with the
-  section (the seed paper's rigidly linked mass-centre nodes). The linear solver uses r x F.
+  section (the seed paper's rigidly linked mass-center nodes). The linear solver uses r x F.
 
 Builders: `nodal_loads`, `projected_point_forces` (seed paper Eq. 7-11, fixed nodal values),
 `linked_point_forces`, `weight_and_buoyancy` (half-element lumping of the paper §3.3) and
@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from beam1d.model import DOFS_PER_NODE, BeamModel
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 from hydrofoil.case import Case
 from hydrofoil.loads import LoadCase, LoadKind
@@ -36,7 +37,6 @@ __all__ = [
     "weight_and_buoyancy",
 ]
 
-FloatArray = NDArray[np.float64]
 
 _CHUNK = 4096
 
@@ -253,11 +253,11 @@ def linked_point_forces(
 def weight_and_buoyancy(
     model: BeamModel, gravity: ArrayLike = (0.0, 0.0, -9.81), water_density: float = 1000.0
 ) -> BeamLoads:
-    """Weight at the mass centres and buoyancy at the buoyancy centres, lumped on the nodes.
+    """Weight at the mass centers and buoyancy at the buoyancy centers, lumped on the nodes.
 
     Each element gives half of its weight m g L and half of its buoyancy -rho_w A g L to each of its
     nodes (the seed paper §3.3: "the half-lengths of the elements linked to this node"), applied at the
-    element's mass centre and buoyancy centre in the plane of the node's section, rigidly linked to
+    element's mass center and buoyancy center in the plane of the node's section, rigidly linked to
     the node.
 
     Parameters

@@ -28,6 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from beam1d.section.end_effects import EndCompliance
 from beam1d.section.properties import SectionProperties
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 
 __all__ = [
@@ -38,7 +39,6 @@ __all__ = [
     "straight_beam",
 ]
 
-FloatArray = NDArray[np.float64]
 
 DOFS_PER_NODE = 6
 
@@ -50,7 +50,7 @@ class BeamModel:
     Attributes
     ----------
     nodes : (n_nodes, 3)
-        Undeformed reference line (through the sections' shear centres for a foil), m. Element e joins
+        Undeformed reference line (through the sections' shear centers for a foil), m. Element e joins
         nodes e and e + 1; node 0 is clamped.
     stiffness : (n_elements, 6, 6)
         Timoshenko section stiffness of each element about the reference line, section order
@@ -64,7 +64,7 @@ class BeamModel:
     mass_per_length : (n_elements,)
         kg/m.
     mass_centers : (n_elements, 2)
-        (x, z) of the mass centres in section coordinates, m.
+        (x, z) of the mass centers in section coordinates, m.
     displaced_areas : (n_elements,)
         Displaced (enclosed) section areas for buoyancy, m^2 (0: no buoyancy).
     buoyancy_centers : (n_elements, 2)
@@ -270,11 +270,11 @@ def beam_model(
         One `SectionProperties` for every element, or one per element.
     reference_points : (2,) or (n_elements, 2), optional
         Where the reference line crosses each section, (x, z) in section coordinates; default: each
-        section's shear centre. The stiffness is taken about this point.
+        section's shear center. The stiffness is taken about this point.
     displaced_areas : float or (n_elements,)
         Areas for buoyancy, m^2 (default 0: no buoyancy).
     buoyancy_centers : (2,) or (n_elements, 2), optional
-        Centroids of the displaced areas in section coordinates (default: the mass centres).
+        Centroids of the displaced areas in section coordinates (default: the mass centers).
     frames : (n_elements, 3, 3), optional
         Section frames (default `section_frames(nodes)`).
     end_compliance
@@ -336,7 +336,7 @@ def straight_beam(
 ) -> BeamModel:
     """A straight beam along +y from y = 0 (clamp) to ``length``, through the sections' reference point.
 
-    The reference line lies at the global (x, z) of the reference point (default: the shear centre of
+    The reference line lies at the global (x, z) of the reference point (default: the shear center of
     the first section), so section coordinates coincide with the global x and z.
     """
     if not (length > 0 and np.isfinite(length)):

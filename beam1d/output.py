@@ -8,14 +8,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from beam1d.reconstruction import displaced_points
-from beam1d.solvers import BeamSolution
+from beam1d.solver import BeamSolution
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 from foiltools.files import atomic_path
 from hydrofoil.case import Case
 
 __all__ = ["foil_surface_grid", "surface_quads", "write_vtu"]
-
-FloatArray = NDArray[np.float64]
 
 
 def foil_surface_grid(case: Case, n_span: int = 41, n_per_side: int = 40) -> FloatArray:

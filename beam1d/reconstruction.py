@@ -20,13 +20,12 @@ from numpy.typing import ArrayLike, NDArray
 
 from beam1d.loads import project_onto_reference_line
 from beam1d.rotations import exp_map, hat, log_map
-from beam1d.solvers import BeamSolution, Kinematics
+from beam1d.solver import BeamSolution, Kinematics
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 from hydrofoil.motion import StationMotion
 
 __all__ = ["BeamStationMotion", "displaced_points", "station_motion", "tip_motion"]
-
-FloatArray = NDArray[np.float64]
 
 
 def _interpolated_motion(
@@ -69,7 +68,7 @@ class BeamStationMotion(StationMotion):
     Attributes
     ----------
     reference_displacement : (3,)
-        Displacement of the reference line (shear centre) at the station, m.
+        Displacement of the reference line (shear center) at the station, m.
     rotation : (3, 3)
         Rotation of the section (I + hat(theta) for a linear solution).
     """

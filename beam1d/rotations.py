@@ -20,6 +20,8 @@ from typing import overload
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from foiltools.arrays import FloatArray
+
 __all__ = [
     "axial",
     "exp_map",
@@ -31,7 +33,6 @@ __all__ = [
 ]
 
 Array = NDArray[np.floating] | NDArray[np.complexfloating]
-FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complexfloating]
 # The public functions are typed by overloads: real float64 in, float64 out; complex in (a complex step),
 # complex out; anything else array-like gives `Array`.

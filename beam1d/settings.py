@@ -27,7 +27,7 @@ __all__ = [
 
 @dataclass(frozen=True)
 class SectionMeshSettings:
-    """Mesh of the 2D cross-section analysis (`beam1d.section.meshing`).
+    """Mesh of the 2D cross-section analysis (`beam1d.section.mesher`).
 
     Attributes
     ----------

@@ -1,17 +1,17 @@
 """Steady potential-flow panel method with a Kutta wake and a linearised free surface.
 
-Layers (as capytaine): `bem.meshes` (panel meshes: foil, wake, free-surface grid, test bodies) ->
+Layers (as capytaine): `bem.mesh` (panel meshes: foil, wake, free-surface grid, test bodies) ->
 `bem.problem` (`FlowProblem`: inputs only) -> `bem.kernels` / `bem.kernels_numba` (influence of
 source and doublet quadrilaterals) -> `bem.assembly` (the system's rows and columns), `bem.kutta`
 (the Kutta condition) and `bem.krylov` (LU, flexible GMRES) -> `bem.solver` (`FlowSolver`: the cache
 and the orchestration of cold solves and re-solves after deformation) -> `bem.results` (`FlowResult`:
-pressures, forces, elevation) and `bem.export` (VTU).
+pressures, forces, elevation) and `bem.output` (VTU).
 
 Typical use::
 
     from bem import problem_from_case, prepare
     problem = problem_from_case(case, condition)      # foil panels in the flow frame, wake, free surface
-    solver = prepare(problem)                         # holds the factorisation cache
+    solver = prepare(problem)                         # holds the factorization cache
     result = solver.solve()                           # cold solve
     result = solver.solve(deformed_flow_vertices)     # FSI iteration: re-uses the LU as preconditioner
 
@@ -19,10 +19,9 @@ Depends on `hydrofoil` only (never on beam1d, fem3d or coupling).
 Example: docs/examples/sphere_panel_method.py (a sphere in a uniform stream against potential flow).
 """
 
-from bem.export import write_vtu
 from bem.gradient import SurfaceGradient, surface_gradient
 from bem.kernels import PanelGeometry
-from bem.meshes import (
+from bem.mesh import (
     FreeSurfaceGrid,
     PanelMesh,
     ResolutionWarning,
@@ -35,11 +34,12 @@ from bem.meshes import (
     spheroid_mesh,
     wake_mesh,
 )
+from bem.output import write_vtu
 from bem.problem import FlowProblem, bent_and_twisted_vertices, default_condition, problem_from_case
 from bem.results import FlowResult, SolveInfo
 from bem.settings import (
     BemSettings,
-    FactorisationPrecision,
+    FactorizationPrecision,
     FreeSurfaceModel,
     FreeSurfaceSettings,
     KernelBackend,
@@ -58,7 +58,7 @@ from bem.solver import (
 
 __all__ = [
     "BemSettings",
-    "FactorisationPrecision",
+    "FactorizationPrecision",
     "FlowProblem",
     "FlowResult",
     "FlowSolver",

@@ -39,8 +39,9 @@ from numpy.typing import NDArray
 
 from bem.gradient import SurfaceGradient
 from bem.kernels import PanelGeometry
-from bem.meshes import FreeSurfaceGrid, PanelMesh
+from bem.mesh import FreeSurfaceGrid, PanelMesh
 from bem.settings import FreeSurfaceModel, KernelBackend
+from foiltools.arrays import FloatArray
 
 if TYPE_CHECKING:  # scipy.sparse is imported where a matrix is built
     from scipy.sparse import csr_matrix
@@ -65,7 +66,6 @@ __all__ = [
     "wake_columns",
 ]
 
-FloatArray = NDArray[np.float64]
 FOUR_PI = 4.0 * math.pi
 _X_AXIS = (1.0, 0.0, 0.0)
 _UP = (0.0, 0.0, 1.0)
@@ -156,11 +156,11 @@ def body_block(
     models, the mirrored doublet block (n_body, n_body) that `close_body_block` adds.
     """
     options = {"far_field_factor": kernels.far_field_factor, "source_weights": source_strength}
-    known, _ = kernels.potential(body.centres, geometry, scale=1.0 / FOUR_PI, out_doublet=out, **options)
+    known, _ = kernels.potential(body.centers, geometry, scale=1.0 / FOUR_PI, out_doublet=out, **options)
     doublet_image = None
     if image:
         known_image, doublet_image = kernels.potential(
-            _mirrored(body.centres), geometry, scale=image / FOUR_PI, **options
+            _mirrored(body.centers), geometry, scale=image / FOUR_PI, **options
         )
         known += known_image
     return known, doublet_image
@@ -293,7 +293,7 @@ def free_surface_influence(
 ) -> FreeSurfaceInfluence:
     """Compute the `FreeSurfaceInfluence` of a grid.
 
-    On a uniform grid the influence of panel l at the centre of panel k depends only on their index
+    On a uniform grid the influence of panel l at the center of panel k depends only on their index
     offsets (the far-field test too, since it uses the distance across the x lines): one row of
     (2 nx - 1) (2 ny - 1) offsets is evaluated and the (k, k) matrix gathered from it.
     """
@@ -308,7 +308,7 @@ def free_surface_influence(
         offset_x = np.arange(-(nx - 1), nx) * dx[0]
         offset_y = np.arange(-(ny - 1), ny) * dy[0]
         gx, gy = np.meshgrid(offset_x, offset_y, indexing="ij")
-        points = np.column_stack([gx.reshape(-1), gy.reshape(-1), np.zeros(gx.size)]) + reference.centres[0]
+        points = np.column_stack([gx.reshape(-1), gy.reshape(-1), np.zeros(gx.size)]) + reference.centers[0]
         axes = _tiled(_X_AXIS, len(points))
         table, _ = potential(points, reference, doublet=False, line_axes=axes, far_field_factor=far_field_factor)
         table = table.reshape(2 * nx - 1, 2 * ny - 1)
@@ -317,7 +317,7 @@ def free_surface_influence(
     else:
         table = None
         axes = _tiled(_X_AXIS, mesh.n_panels)
-        source, _ = potential(mesh.centres, geometry, doublet=False, line_axes=axes, far_field_factor=far_field_factor)
+        source, _ = potential(mesh.centers, geometry, doublet=False, line_axes=axes, far_field_factor=far_field_factor)
     source.flags.writeable = False
     return FreeSurfaceInfluence(grid, source, grid.upstream_second_derivative(), far_field_factor, table)
 
@@ -368,7 +368,7 @@ def free_surface_source_columns(
 
 def _composed_body_rows(kernels, influence, terms, geometry, options, out_potential, out_rows):
     """The free-surface rows of the body columns in three steps (numpy kernels): phi, dphi/dz, the sum."""
-    points = influence.grid.mesh.centres
+    points = influence.grid.mesh.centers
     count = len(points)
     known_potential, _ = kernels.potential(
         points, geometry, line_axes=_tiled(_X_AXIS, count), out_doublet=out_potential, **options
@@ -387,7 +387,7 @@ def _fused_body_rows(influence, terms, geometry, options, out_potential, out_row
     """The same rows in one compiled pass over the free-surface points (`kernels_numba.free_surface_rows`)."""
     from bem.kernels_numba import free_surface_rows
 
-    points = influence.grid.mesh.centres
+    points = influence.grid.mesh.centers
     count = len(points)
     return free_surface_rows(
         points,
@@ -450,7 +450,7 @@ def free_surface_wake_rows(
 ) -> tuple[FloatArray, FloatArray]:
     """The free-surface rows (n_fs, n_strips) of the wake columns and the strips' potential there (n_fs, n_strips)."""
     far = kernels.far_field_factor
-    points = influence.grid.mesh.centres
+    points = influence.grid.mesh.centers
     count = len(points)
     strip = np.arange(wake.n_panels) % n_strips
     geometry = PanelGeometry.from_mesh(wake)

@@ -20,17 +20,15 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-from bem.meshes import PanelMesh
+from bem.mesh import PanelMesh
+from foiltools.arrays import FloatArray, IntArray
 
 if TYPE_CHECKING:  # scipy.sparse is imported where a matrix is built
     from scipy.sparse import csr_matrix
 
 __all__ = ["SurfaceGradient", "surface_gradient"]
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 
 @dataclass(frozen=True)
@@ -136,7 +134,7 @@ def surface_gradient(mesh: PanelMesh) -> SurfaceGradient:
     import scipy.sparse
 
     n = mesh.n_panels
-    centres, normals = mesh.centres, mesh.normals
+    centers, normals = mesh.centers, mesh.normals
     neighbour, neighbour_edge = _neighbours(mesh)
     panel = np.arange(n)
     rows, cols, vals = [], [], []
@@ -164,7 +162,7 @@ def surface_gradient(mesh: PanelMesh) -> SurfaceGradient:
         count[forward_two | backward_two] = 2
         # Arc-length coordinates of the nodes, measured from the panel itself (chords between centroids).
         safe = np.where(nodes >= 0, nodes, 0)
-        points = centres[safe]  # (n, 3, 3)
+        points = centers[safe]  # (n, 3, 3)
         gap01 = np.linalg.norm(points[:, 1] - points[:, 0], axis=1)
         gap12 = np.linalg.norm(points[:, 2] - points[:, 1], axis=1)
         s = np.zeros((n, 3))

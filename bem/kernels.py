@@ -42,11 +42,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from bem.meshes import PanelMesh
+from bem.mesh import PanelMesh
+from foiltools.arrays import FloatArray
 
 __all__ = ["PanelGeometry", "potential_influence", "velocity_influence"]
 
-FloatArray = NDArray[np.float64]
 
 # Points closer to a panel's plane than this fraction of its diameter are "in plane" (D = 0).
 IN_PLANE_TOLERANCE = 1.0e-12
@@ -59,7 +59,7 @@ class PanelGeometry:
 
     Attributes
     ----------
-    centres, normals, first_axes, second_axes : (n, 3)
+    centers, normals, first_axes, second_axes : (n, 3)
         Centroid and local orthonormal frame (first_axes, second_axes, normals).
     corners : (n, 4, 3)
         Actual corner coordinates, m.
@@ -76,7 +76,7 @@ class PanelGeometry:
         Their traces, m^4.
     """
 
-    centres: FloatArray
+    centers: FloatArray
     normals: FloatArray
     first_axes: FloatArray
     second_axes: FloatArray
@@ -100,7 +100,7 @@ class PanelGeometry:
         guess -= np.einsum("ij,ij->i", guess, normals)[:, None] * normals
         first = guess / np.linalg.norm(guess, axis=1, keepdims=True)
         second = np.cross(normals, first)
-        relative = corners - mesh.centres[:, None, :]
+        relative = corners - mesh.centers[:, None, :]
         local = np.stack([np.einsum("ikj,ij->ik", relative, first), np.einsum("ikj,ij->ik", relative, second)], axis=-1)
         triangle_one = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1)
         triangle_two = np.linalg.norm(np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 0]), axis=1)
@@ -112,7 +112,7 @@ class PanelGeometry:
         frame = np.stack([first, second], axis=1)  # (n, 2, 3)
         moments = np.einsum("nai,nab,nbj->nij", frame, local_moments, frame)
         return cls(
-            centres=np.ascontiguousarray(mesh.centres),
+            centers=np.ascontiguousarray(mesh.centers),
             normals=normals,
             first_axes=np.ascontiguousarray(first),
             second_axes=np.ascontiguousarray(second),
@@ -136,7 +136,7 @@ class PanelGeometry:
 
 
 _FIELDS = (
-    "centres",
+    "centers",
     "normals",
     "first_axes",
     "second_axes",
@@ -218,7 +218,7 @@ def _edge_logs(x: FloatArray, y: FloatArray, z: FloatArray, geometry: PanelGeome
 
 @np.errstate(divide="ignore", invalid="ignore", over="ignore")
 def _potential_chunk(points, line_axes, geometry, factor, source, doublet):
-    relative = points[:, None, :] - geometry.centres[None, :, :]
+    relative = points[:, None, :] - geometry.centers[None, :, :]
     far = _far_mask(relative, line_axes, geometry, factor)
     x = np.einsum("ijk,jk->ij", relative, geometry.first_axes)
     y = np.einsum("ijk,jk->ij", relative, geometry.second_axes)
@@ -317,7 +317,7 @@ def potential_influence(
 
 @np.errstate(divide="ignore", invalid="ignore", over="ignore")
 def _velocity_chunk(points, directions, geometry, factor, source, doublet):
-    relative = points[:, None, :] - geometry.centres[None, :, :]
+    relative = points[:, None, :] - geometry.centers[None, :, :]
     far = _far_mask(relative, None, geometry, factor)
     distance, _, g_term, moment_r = _far_terms(relative, geometry)
     distance = np.maximum(distance, 1e-60)

@@ -118,7 +118,7 @@ def _far_table(geometry: PanelGeometry, factor: float) -> np.ndarray:
     """(18, n) C-contiguous: centroid, normal, area, trace, (factor d)^2 (+inf when exact), moments."""
     n = geometry.n_panels
     table = np.empty((_TABLE_ROWS, n))
-    table[_CX : _CZ + 1] = geometry.centres.T
+    table[_CX : _CZ + 1] = geometry.centers.T
     table[_NX : _NZ + 1] = geometry.normals.T
     table[_AREA] = geometry.areas
     table[_TRACE] = geometry.moment_traces

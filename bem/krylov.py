@@ -1,13 +1,13 @@
-"""The linear algebra of the panel system: LU factorisation, refinement and flexible GMRES.
+"""The linear algebra of the panel system: LU factorization, refinement and flexible GMRES.
 
-A cold solve factorises the dense matrix A (float32 by default, `FactorisationPrecision`) and refines
+A cold solve factorizes the dense matrix A (float32 by default, `FactorizationPrecision`) and refines
 the LU solution to float64 accuracy (`refined_solve`: iterative refinement, N. J. Higham, *Accuracy
 and Stability of Numerical Algorithms*, 2nd ed., SIAM, 2002, ch. 12). A re-solve after a deformation
 keeps the *stale* LU of the first shape as the preconditioner of a restarted flexible GMRES
 (`flexible_gmres`; Y. Saad, "A flexible inner-outer preconditioned GMRES algorithm", *SIAM Journal on
 Scientific Computing* 14 (1993) 461-469) on the new matrix. The pressure Kutta condition, linearised,
 borders the system with m rows and m columns; `BorderedSystem` preconditions it by a block LU
-factorisation with the stale LU and the exact Schur complement of the border, so that the Kutta rows
+factorization with the stale LU and the exact Schur complement of the border, so that the Kutta rows
 of the preconditioned operator are identity rows.
 """
 
@@ -19,26 +19,26 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from bem.settings import FactorisationPrecision
+from bem.settings import FactorizationPrecision
+from foiltools.arrays import FloatArray
 from foiltools.errors import ConvergenceError
 
 __all__ = [
     "BorderedSystem",
     "KrylovSolution",
-    "LuFactorisation",
-    "factorise",
+    "LuFactorization",
+    "factorize",
     "flexible_gmres",
     "refined_solve",
 ]
 
-FloatArray = NDArray[np.float64]
 Operator = Callable[[FloatArray], FloatArray]
 REFINEMENT_STEPS = 12
 GMRES_RESTART = 8
 
 
 @dataclass(frozen=True)
-class LuFactorisation:
+class LuFactorization:
     """LU factors of the dense matrix (`scipy.linalg.lu_factor`), in float32 or float64.
 
     Attributes
@@ -61,25 +61,25 @@ class LuFactorisation:
         ).astype(np.float64)
 
 
-def factorise(matrix: FloatArray, precision: FactorisationPrecision) -> LuFactorisation:
-    """LU factorisation of the (N, N) float64 matrix, which is kept unchanged.
+def factorize(matrix: FloatArray, precision: FactorizationPrecision) -> LuFactorization:
+    """LU factorization of the (N, N) float64 matrix, which is kept unchanged.
 
     In float32 the matrix is copied once, straight into the Fortran order LAPACK's ``getrf`` works
-    in, and factorised in place: 4 N^2 bytes besides the matrix (a C-ordered copy would be copied
+    in, and factorized in place: 4 N^2 bytes besides the matrix (a C-ordered copy would be copied
     again by the LAPACK wrapper). In float64 the wrapper's Fortran-ordered copy is the only one.
     """
     import scipy.linalg
 
-    if precision is FactorisationPrecision.FLOAT32:
+    if precision is FactorizationPrecision.FLOAT32:
         copy = np.asarray(matrix, dtype=np.float32, order="F")
         lu, pivots = scipy.linalg.lu_factor(copy, overwrite_a=True, check_finite=False)
     else:
         lu, pivots = scipy.linalg.lu_factor(matrix, check_finite=False)
-    return LuFactorisation(lu, pivots)
+    return LuFactorization(lu, pivots)
 
 
 def refined_solve(
-    matrix: FloatArray, factorisation: LuFactorisation, right: FloatArray, precision: FactorisationPrecision
+    matrix: FloatArray, factorization: LuFactorization, right: FloatArray, precision: FactorizationPrecision
 ) -> FloatArray:
     """Solve matrix @ x = right (N, k) with the LU of that matrix, refined to float64 accuracy.
 
@@ -87,14 +87,14 @@ def refined_solve(
     at most 1e-12 (float64 LU) or 1e-11 (float32 LU) of its right-hand side, after at most
     `REFINEMENT_STEPS` steps, and raises `ConvergenceError` when the residual is still above 1e-6.
     """
-    solution = factorisation.solve(right)
+    solution = factorization.solve(right)
     scale = np.maximum(np.linalg.norm(right, axis=0), 1e-300)
-    tolerance = 1e-12 if precision is FactorisationPrecision.FLOAT64 else 1e-11
+    tolerance = 1e-12 if precision is FactorizationPrecision.FLOAT64 else 1e-11
     for _ in range(REFINEMENT_STEPS):
         residual = right - matrix @ solution
         if np.all(np.linalg.norm(residual, axis=0) <= tolerance * scale):
             return solution
-        solution += factorisation.solve(residual)
+        solution += factorization.solve(residual)
     residual = right - matrix @ solution
     relative = float(np.max(np.linalg.norm(residual, axis=0) / scale))
     if relative > 1e-6:
@@ -131,7 +131,7 @@ def flexible_gmres(
 
     Minimises the true residual ||right - A x|| over x = start + Z y, where Z holds the preconditioned
     Arnoldi vectors. Keeping Z (instead of applying the preconditioner once more to V y) keeps the
-    iterate consistent with the Arnoldi relation A Z = V H although a float32 factorisation is not an
+    iterate consistent with the Arnoldi relation A Z = V H although a float32 factorization is not an
     exactly linear map, so the least-squares residual is the float64 residual: one iteration costs one
     product and one preconditioner application, and no product is spent on checking. Stops when the
     residual is at most ``target``; the true residual is recomputed at each restart (every
@@ -189,7 +189,7 @@ def flexible_gmres(
 class BorderedSystem:
     """The system bordered by m constraint rows: [[A, W], [J, 0]] (x, delta) = (b, r), of size N + m.
 
-    Its preconditioner is the block factorisation with a stale inverse M^-1 ~ A^-1 and stale
+    Its preconditioner is the block factorization with a stale inverse M^-1 ~ A^-1 and stale
     sensitivities X ~ -A^-1 W: y = M^-1 r_1, delta = (J X)^-1 (r_2 - J y), x = y + X delta. With the
     exact Schur complement J X of the new rows the constraint rows of the preconditioned operator are
     identity rows, so the bordered solve takes the iterations of the plain one.

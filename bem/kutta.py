@@ -25,12 +25,12 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
 
 from bem.gradient import SurfaceGradient
 from bem.krylov import KrylovSolution
-from bem.meshes import PanelMesh, TrailingEdge
+from bem.mesh import PanelMesh, TrailingEdge
 from bem.settings import BemSettings, KuttaCondition
+from foiltools.arrays import FloatArray, IntArray
 from foiltools.errors import ConvergenceError, InputError
 
 if TYPE_CHECKING:  # scipy.sparse is imported where a matrix is built
@@ -50,9 +50,6 @@ __all__ = [
     "trailing_edge_velocities",
     "wake_doublets",
 ]
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 
 # --- the linear Morino jump ---------------------------------------------------------------------
@@ -297,7 +294,7 @@ class QuasiNewtonSolution:
     gmres_iterations
         Krylov iterations of the re-solves after the steps (the first solve's are not counted).
     converged
-        False when a re-solve did not converge (the caller factorises afresh).
+        False when a re-solve did not converge (the caller factorizes afresh).
     time_s
         Time spent measuring the pressure jump, s.
     """

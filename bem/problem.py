@@ -12,10 +12,11 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-from bem.meshes import FreeSurfaceGrid, PanelMesh, foil_panel_mesh, free_surface_grid, wake_mesh
+from bem.mesh import FreeSurfaceGrid, PanelMesh, foil_panel_mesh, free_surface_grid, wake_mesh
 from bem.settings import BemSettings, FreeSurfaceModel, FreeSurfaceSettings
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 from hydrofoil.flow import FlowCondition, Water
 
@@ -26,7 +27,6 @@ __all__ = [
     "problem_from_case",
 ]
 
-FloatArray = NDArray[np.float64]
 
 DEFAULT_ALPHA_DEG = 4.0
 
@@ -171,7 +171,7 @@ def problem_from_case(
     free_surface_settings
         The free-surface grid (a case file's ``[mesh.free_surface]``).
     warn
-        Warn (`bem.meshes.ResolutionWarning`) when the free-surface grid is too coarse for the waves.
+        Warn (`bem.mesh.ResolutionWarning`) when the free-surface grid is too coarse for the waves.
     """
     model = settings.free_surface if free_surface is None else free_surface
     condition = default_condition(case) if condition is None else condition

@@ -3,7 +3,7 @@
 `FlowResult` is an immutable record: per-panel surface velocity, pressure coefficient, dynamic pressure
 (hydrostatic excluded) and force, the integrated force and moment, lift from the pressure and from the
 wake circulation (Kutta-Joukowski), the Trefftz-plane induced drag, the free-surface elevation, and the
-solve's iteration counts and timings. The coupling reads ``body.centres``, ``body.normals``,
+solve's iteration counts and timings. The coupling reads ``body.centers``, ``body.normals``,
 ``body.areas``, ``dynamic_pressure`` and ``force``.
 """
 
@@ -14,15 +14,14 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-from bem.meshes import PanelMesh
+from bem.mesh import PanelMesh
 from bem.problem import FlowProblem
 from bem.settings import FreeSurfaceModel
+from foiltools.arrays import FloatArray
 
 __all__ = ["FlowResult", "SolveInfo", "induced_drag", "kutta_joukowski_force"]
-
-FloatArray = NDArray[np.float64]
 
 
 def _frozen(array: ArrayLike) -> FloatArray:
@@ -37,9 +36,9 @@ class SolveInfo:
 
     Attributes
     ----------
-    factorised
-        True when this solve factorised the matrix (a cold solve), False for an iterative re-solve that
-        re-used an earlier factorisation as preconditioner.
+    factorized
+        True when this solve factorized the matrix (a cold solve), False for an iterative re-solve that
+        re-used an earlier factorization as preconditioner.
     matrix_size
         Unknowns of the linear system.
     kutta_iterations
@@ -49,12 +48,12 @@ class SolveInfo:
     gmres_iterations
         Preconditioned GMRES iterations of a re-solve (0 for a direct solve).
     time_s
-        Wall times, s: ``assembly``, ``factorisation``, ``solve``, ``kutta``, ``post``, ``total``.
+        Wall times, s: ``assembly``, ``factorization``, ``solve``, ``kutta``, ``post``, ``total``.
     kutta_history
         Max trailing-edge pressure jump after each Kutta iteration.
     """
 
-    factorised: bool
+    factorized: bool
     matrix_size: int
     kutta_iterations: int
     kutta_residual: float
@@ -173,7 +172,7 @@ class FlowResult:
 
     def moment_about(self, point: ArrayLike) -> FloatArray:
         """Moment (3,) of the panel forces about a point (3,), N m."""
-        arm = self.body.centres - np.asarray(point, dtype=float)[None, :]
+        arm = self.body.centers - np.asarray(point, dtype=float)[None, :]
         return np.cross(arm, self.panel_forces).sum(axis=0)
 
     def free_surface_grid_values(self, values: ArrayLike) -> FloatArray:
@@ -221,7 +220,7 @@ class FlowResult:
             },
             "solver": {
                 "matrix_size": self.info.matrix_size,
-                "factorised": self.info.factorised,
+                "factorised": self.info.factorized,
                 "gmres_iterations": self.info.gmres_iterations,
                 "precision": settings.precision.value,
                 "kernels": settings.kernels.value,
@@ -318,7 +317,7 @@ def assemble_result(
     cp = 1.0 - np.einsum("ij,ij->i", velocity, velocity) / speed**2
     pressure = problem.dynamic_pressure * cp
     forces = -(pressure * body.areas)[:, None] * normals
-    arm = body.centres - problem.moment_reference[None, :]
+    arm = body.centers - problem.moment_reference[None, :]
     if body.trailing_edge is not None:
         jump = cp[body.trailing_edge.upper_panels] - cp[body.trailing_edge.lower_panels]
     else:

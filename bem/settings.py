@@ -15,7 +15,7 @@ from foiltools.schema import TableReader
 
 __all__ = [
     "BemSettings",
-    "FactorisationPrecision",
+    "FactorizationPrecision",
     "FreeSurfaceModel",
     "FreeSurfaceSettings",
     "KernelBackend",
@@ -82,8 +82,8 @@ class KernelBackend(enum.Enum):
     NUMPY = "numpy"
 
 
-class FactorisationPrecision(enum.Enum):
-    """Floating-point precision of the dense LU factorisation (float32 is refined to float64 accuracy)."""
+class FactorizationPrecision(enum.Enum):
+    """Floating-point precision of the dense LU factorization (float32 is refined to float64 accuracy)."""
 
     FLOAT64 = "float64"
     FLOAT32 = "float32"
@@ -118,11 +118,11 @@ class BemSettings:
     kernels
         `KernelBackend` of the influence kernels.
     precision
-        `FactorisationPrecision` of the dense LU.
+        `FactorizationPrecision` of the dense LU.
     gmres_tolerance
         Relative residual of the iterative (re-)solves.
     gmres_max_iterations
-        Iterations of a re-solve before the matrix is factorised afresh.
+        Iterations of a re-solve before the matrix is factorized afresh.
     """
 
     chordwise_panels: int = 100
@@ -136,7 +136,7 @@ class BemSettings:
     kutta_max_iterations: int = 30
     far_field_factor: float = 3.0
     kernels: KernelBackend = KernelBackend.NUMBA
-    precision: FactorisationPrecision = FactorisationPrecision.FLOAT32
+    precision: FactorizationPrecision = FactorizationPrecision.FLOAT32
     gmres_tolerance: float = 1.0e-8
     gmres_max_iterations: int = 40
 
@@ -160,7 +160,7 @@ def read_bem_settings(table: TableReader) -> BemSettings:
         ),
         far_field_factor=table.number("far_field_factor", default.far_field_factor, minimum=0.0, maximum=1000.0),
         kernels=table.choice("kernels", KernelBackend, default.kernels),
-        precision=table.choice("precision", FactorisationPrecision, default.precision),
+        precision=table.choice("precision", FactorizationPrecision, default.precision),
         gmres_tolerance=table.number(
             "gmres_tolerance", default.gmres_tolerance, minimum=0.0, maximum=0.1, exclusive_minimum=True
         ),
@@ -190,7 +190,7 @@ class FreeSurfaceSettings:
     upstream_chords, downstream_chords
         Extent ahead of the leading edge and behind the trailing edge, in chords.
     width_spans
-        Spanwise extent in spans, centred on mid-span.
+        Spanwise extent in spans, centered on mid-span.
     streamwise_panels, spanwise_panels
         Panel counts.
     """

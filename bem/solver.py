@@ -1,4 +1,4 @@
-"""The Morino panel solver: the orchestration of assembly, factorisation, Kutta condition and re-solves.
+"""The Morino panel solver: the orchestration of assembly, factorization, Kutta condition and re-solves.
 
 Formulation (Morino and Kuo 1974; Katz and Plotkin 2001 §13; docs/formulations.md). The perturbation
 potential is represented by source (sigma = dphi/dn = -U0 . n) and doublet (mu = phi) panels on the
@@ -11,11 +11,11 @@ its `BEMSolver` from its `MatrixEngine`:
 * `bem.kutta`: the Kutta condition mu_w = mu_upper - mu_lower + delta_k: the linear Morino jump
   (delta = 0) and the pressure-equality correction (Newton iterations on Cp_upper = Cp_lower using
   x(delta) = x_0 + X delta with X = -A^-1 W: one solve with many right-hand sides, so the iterations
-  need no further factorisation);
-* `bem.krylov`: the LU factorisation and its refinement, and flexible GMRES with the stale LU (and the
+  need no further factorization);
+* `bem.krylov`: the LU factorization and its refinement, and flexible GMRES with the stale LU (and the
   Schur complement of the linearised Kutta rows) as preconditioner.
 
-Re-solves. `FlowSolver` holds the assembled matrix, its LU factorisation, the constant free-surface
+Re-solves. `FlowSolver` holds the assembled matrix, its LU factorization, the constant free-surface
 block and the Kutta sensitivities. `FlowSolver.solve` with new body vertices rebuilds only the rows and
 columns that involve the body (written in place into the matrix by the compiled kernels; the wake
 columns are kept aside as a rank-m update), then solves by flexible GMRES preconditioned with the
@@ -23,7 +23,7 @@ columns are kept aside as a rank-m update), then solves by flexible GMRES precon
 condition, linearised at the previous solution, is solved in the same Krylov iteration (its Schur
 complement J_x X uses the stale sensitivities X), and what remains of it, second order in the shape
 change, by quasi-Newton steps. The products apply the constant free-surface block by FFT. When GMRES
-does not converge within the settings' limit the matrix is factorised afresh. Results are immutable
+does not converge within the settings' limit the matrix is factorized afresh. Results are immutable
 `FlowResult` records; the solver object is the only mutable thing (its cache).
 """
 
@@ -33,7 +33,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from bem.assembly import (
     Assembly,
@@ -58,8 +58,8 @@ from bem.kernels import PanelGeometry
 from bem.krylov import (
     BorderedSystem,
     KrylovSolution,
-    LuFactorisation,
-    factorise,
+    LuFactorization,
+    factorize,
     flexible_gmres,
     refined_solve,
 )
@@ -76,10 +76,11 @@ from bem.kutta import (
     trailing_edge_velocities,
     wake_doublets,
 )
-from bem.meshes import FreeSurfaceGrid, PanelMesh, TrailingEdge, wake_mesh
+from bem.mesh import FreeSurfaceGrid, PanelMesh, TrailingEdge, wake_mesh
 from bem.problem import FlowProblem, check_below_free_surface
 from bem.results import FlowResult, SolveInfo, assemble_result
-from bem.settings import BemSettings, FactorisationPrecision, FreeSurfaceModel, FreeSurfaceSettings, KuttaCondition
+from bem.settings import BemSettings, FactorizationPrecision, FreeSurfaceModel, FreeSurfaceSettings, KuttaCondition
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 from foiltools.machine import SizeEstimate
 
@@ -92,8 +93,6 @@ __all__ = [
     "prepare",
     "solve",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass
@@ -116,8 +115,8 @@ class _Solved:
         Body doublets, then free-surface sources.
     delta : (m,)
         Kutta corrections of the wake strips.
-    factorised
-        True when this solve factorised the matrix.
+    factorized
+        True when this solve factorized the matrix.
     kutta_iterations, kutta_history
         Kutta iterations and the max trailing-edge pressure jump along them.
     gmres_iterations
@@ -127,7 +126,7 @@ class _Solved:
     assembly: Assembly
     solution: FloatArray
     delta: FloatArray
-    factorised: bool
+    factorized: bool
     kutta_iterations: int
     kutta_history: tuple[float, ...]
     gmres_iterations: int
@@ -149,12 +148,12 @@ def _check_influence(problem: FlowProblem, influence: FreeSurfaceInfluence) -> N
 
 
 class FlowSolver:
-    """A prepared solver for one `FlowProblem`, holding its factorisation cache.
+    """A prepared solver for one `FlowProblem`, holding its factorization cache.
 
     Build it once per flow condition; call `solve` for the undeformed body (a cold solve: assembly and
-    LU factorisation), then `solve(vertices)` for each deformed shape of the same topology (an FSI
+    LU factorization), then `solve(vertices)` for each deformed shape of the same topology (an FSI
     iteration): only the body's rows and columns are rebuilt and the system is solved by GMRES
-    preconditioned with the first LU factorisation. The object is mutable (its cache); every
+    preconditioned with the first LU factorization. The object is mutable (its cache); every
     `FlowResult` it returns is immutable.
 
     Parameters
@@ -173,7 +172,7 @@ class FlowSolver:
             _check_influence(problem, free_surface_influence)
         self._influence = free_surface_influence
         self._matrix: FloatArray | None = None
-        self._factorisation: LuFactorisation | None = None
+        self._factorization: LuFactorization | None = None
         self._state: _State | None = None
         self._free_surface_geometry: PanelGeometry | None = None
         self._free_surface_body: FloatArray | None = None  # (n_fs, n_body) buffer of every assembly
@@ -187,22 +186,22 @@ class FlowSolver:
     # --- public ---------------------------------------------------------------------------------
 
     @property
-    def factorised(self) -> bool:
-        """True once a factorisation is cached."""
-        return self._factorisation is not None
+    def factorized(self) -> bool:
+        """True once a factorization is cached."""
+        return self._factorization is not None
 
-    def solve(self, body_vertices: ArrayLike | None = None, *, refactorise: bool = False) -> FlowResult:
+    def solve(self, body_vertices: ArrayLike | None = None, *, refactorize: bool = False) -> FlowResult:
         """Solve on the problem's body, or on a deformed body given by its vertices (nv, 3), m, flow frame.
 
-        The first call (or ``refactorise=True``) assembles and factorises; later calls with vertices
-        re-use the cached factorisation as a GMRES preconditioner.
+        The first call (or ``refactorize=True``) assembles and factorizes; later calls with vertices
+        re-use the cached factorization as a GMRES preconditioner.
         """
         body = self.problem.body if body_vertices is None else self.problem.body.deformed(body_vertices)
         if self.problem.free_surface is not FreeSurfaceModel.NONE:
             check_below_free_surface(body)
-        if refactorise or self._factorisation is None or self._state is None:
+        if refactorize or self._factorization is None or self._state is None:
             return self._cold(body)
-        return self._warm(body, self._factorisation, self._state)
+        return self._warm(body, self._factorization, self._state)
 
     # --- assembly -------------------------------------------------------------------------------
 
@@ -228,7 +227,7 @@ class FlowSolver:
         """Fill the body rows and columns of the matrix (allocating it on the first call).
 
         The wake enters as mu_w = mu_upper - mu_lower: its columns W are added to the trailing-edge
-        panels' columns (for the factorisation), or, with ``wake_in_matrix=False`` (iterative
+        panels' columns (for the factorization), or, with ``wake_in_matrix=False`` (iterative
         re-solves), kept aside and applied by `_product` as the rank-m update W (x_upper - x_lower),
         which spares a scattered update of 2 m full matrix columns.
         """
@@ -247,7 +246,7 @@ class FlowSolver:
         wake = None if trailing is None else wake_mesh(body, problem.wake_length, self.settings.wake_panels)
         columns = np.zeros((size, n_strips))
         if wake is not None:
-            columns[:n_body] = wake_columns(kernels, body.centres, wake, n_strips, image)
+            columns[:n_body] = wake_columns(kernels, body.centers, wake, n_strips, image)
         free_surface = None
         if problem.free_surface_grid is not None:  # the models with free-surface panels (FlowProblem)
             free_surface = self._assemble_free_surface(
@@ -283,7 +282,7 @@ class FlowSolver:
         terms = free_surface_terms(problem.free_surface, problem.condition.speed, problem.water.gravity, influence.grid)
         if self._free_surface_geometry is None:
             self._free_surface_geometry = PanelGeometry.from_mesh(influence.grid.mesh)
-        free_surface_source_columns(kernels, body.centres, self._free_surface_geometry, out=matrix[:n_body, n_body:])
+        free_surface_source_columns(kernels, body.centers, self._free_surface_geometry, out=matrix[:n_body, n_body:])
         if self._free_surface_body is None:
             self._free_surface_body = np.empty((influence.grid.mesh.n_panels, n_body))
         rhs[n_body:], known = free_surface_body_rows(
@@ -322,21 +321,21 @@ class FlowSolver:
             result += self._wake_update.product(vector)
         return result
 
-    def _gmres(self, factorisation: LuFactorisation, right: FloatArray, start: FloatArray) -> KrylovSolution:
-        """Solve A x = right by `flexible_gmres` with the cached factorisation as preconditioner.
+    def _gmres(self, factorization: LuFactorization, right: FloatArray, start: FloatArray) -> KrylovSolution:
+        """Solve A x = right by `flexible_gmres` with the cached factorization as preconditioner.
 
         Stops when ||right - A x|| <= ``gmres_tolerance`` ||right|| or after ``gmres_max_iterations``.
         """
         target = self.settings.gmres_tolerance * float(np.linalg.norm(right))
         return flexible_gmres(
-            self._product, factorisation.solve, right, start, target, self.settings.gmres_max_iterations
+            self._product, factorization.solve, right, start, target, self.settings.gmres_max_iterations
         )
 
     def _coupled_solve(
         self,
         assembly: Assembly,
         trailing: TrailingEdge,
-        factorisation: LuFactorisation,
+        factorization: LuFactorization,
         sensitivity: FloatArray,
         solution: FloatArray,
         delta: FloatArray,
@@ -346,7 +345,7 @@ class FlowSolver:
         Unknowns (x, delta): A x + W delta = b and J_x (x - x0) = -jump(x0), where x0 is the previous
         solution on the new geometry and J_x the derivative of Cp_upper - Cp_lower at the trailing edge
         with respect to the doublets there (`KuttaRows`). Preconditioner (`BorderedSystem`): the stale
-        factorisation with the exact Schur complement of these rows, J_x X = d jump / d delta (X = the
+        factorization with the exact Schur complement of these rows, J_x X = d jump / d delta (X = the
         stale sensitivities of the cold solve). With it the Kutta rows of the preconditioned operator
         are identity rows, so the coupled solve takes the iterations of the plain one and leaves only
         the (second-order) linearisation error to the quasi-Newton steps of `_warm`, which then need no
@@ -360,7 +359,7 @@ class FlowSolver:
         jump, jacobian = pressure_jump(velocities, np.zeros(n_strips), speed)
         kutta_rows = KuttaRows.at(velocities, assembly.gradient, trailing, speed)
         system = BorderedSystem.with_schur_complement(
-            self._product, factorisation.solve, assembly.wake_columns, kutta_rows, sensitivity, jacobian
+            self._product, factorization.solve, assembly.wake_columns, kutta_rows, sensitivity, jacobian
         )
         right = np.concatenate([assembly.rhs, kutta_rows(solution) - jump])
         target = self.settings.gmres_tolerance * float(np.linalg.norm(assembly.rhs - assembly.wake_columns @ delta))
@@ -378,7 +377,7 @@ class FlowSolver:
     # --- solves ---------------------------------------------------------------------------------
 
     def _cold(self, body: PanelMesh) -> FlowResult:
-        """Assemble, factorise, solve for the right-hand side and the wake columns, then the Kutta condition."""
+        """Assemble, factorize, solve for the right-hand side and the wake columns, then the Kutta condition."""
         settings, speed = self.settings, self.problem.condition.speed
         times: dict[str, float] = {}
         start = time.perf_counter()
@@ -386,12 +385,12 @@ class FlowSolver:
         times["assembly"] = time.perf_counter() - start
         mark = time.perf_counter()
         matrix = self._system_matrix()
-        self._factorisation = factorisation = factorise(matrix, settings.precision)
+        self._factorization = factorization = factorize(matrix, settings.precision)
         times["factorisation"] = time.perf_counter() - mark
         mark = time.perf_counter()
         n_strips = assembly.wake_columns.shape[1]
         right = np.column_stack([assembly.rhs, -assembly.wake_columns])
-        combined = refined_solve(matrix, factorisation, right, settings.precision)
+        combined = refined_solve(matrix, factorization, right, settings.precision)
         base, sensitivity = combined[:, 0], combined[:, 1:]
         times["solve"] = time.perf_counter() - mark
         mark = time.perf_counter()
@@ -405,10 +404,10 @@ class FlowSolver:
         solved = _Solved(assembly, solution, kutta.delta, True, kutta.iterations, kutta.history, 0)
         return self._finish(solved, times, start)
 
-    def _warm(self, body: PanelMesh, factorisation: LuFactorisation, state: _State) -> FlowResult:
+    def _warm(self, body: PanelMesh, factorization: LuFactorization, state: _State) -> FlowResult:
         """Re-assemble the body's rows and columns and solve by GMRES with the stale LU (then Kutta steps).
 
-        ``factorisation`` and ``state`` are those of the last solve (the cold one's LU and sensitivities).
+        ``factorization`` and ``state`` are those of the last solve (the cold one's LU and sensitivities).
         """
         settings, speed = self.settings, self.problem.condition.speed
         times: dict[str, float] = {}
@@ -420,17 +419,17 @@ class FlowSolver:
         trailing = body.trailing_edge  # a lifting body: its wake strips carry the Kutta corrections delta
         if trailing is not None and settings.kutta is KuttaCondition.PRESSURE:
             first, delta, jacobian = self._coupled_solve(
-                assembly, trailing, factorisation, state.sensitivity, state.solution.copy(), state.delta.copy()
+                assembly, trailing, factorization, state.sensitivity, state.solution.copy(), state.delta.copy()
             )
         else:
             delta, jacobian = state.delta.copy(), state.jacobian
-            first = self._gmres(factorisation, assembly.rhs - assembly.wake_columns @ delta, state.solution.copy())
+            first = self._gmres(factorization, assembly.rhs - assembly.wake_columns @ delta, state.solution.copy())
         kutta = QuasiNewtonSolution.without_steps(first, delta)
         if trailing is not None:
             kutta = quasi_newton_kutta(
                 lambda x: pressure_jump_at(body, assembly.gradient, speed, x),
                 lambda corrections, guess: self._gmres(
-                    factorisation, assembly.rhs - assembly.wake_columns @ corrections, guess
+                    factorization, assembly.rhs - assembly.wake_columns @ corrections, guess
                 ),
                 jacobian,
                 state.sensitivity,
@@ -438,7 +437,7 @@ class FlowSolver:
                 delta,
                 settings,
             )
-        if not kutta.converged:  # the stale factorisation no longer helps: factorise afresh
+        if not kutta.converged:  # the stale factorization no longer helps: factorize afresh
             return self._cold(body)
         times["solve"] = time.perf_counter() - mark - kutta.time_s
         times["kutta"] = kutta.time_s
@@ -467,7 +466,7 @@ class FlowSolver:
         times["post"] = time.perf_counter() - mark
         times["total"] = time.perf_counter() - start
         info = SolveInfo(
-            factorised=solved.factorised,
+            factorized=solved.factorized,
             matrix_size=len(solved.solution),
             kutta_iterations=solved.kutta_iterations,
             kutta_residual=history[-1] if history else 0.0,
@@ -489,11 +488,11 @@ def estimate_flow_problem(
     """Panels, unknowns and peak memory of a `FlowSolver` on the case's meshes, estimated before meshing.
 
     The unknowns are the foil's doublets (``chordwise_panels`` x ``spanwise_panels`` side panels and
-    two caps of ``chordwise_panels / 2``, `bem.meshes.foil_panel_mesh`) and the free-surface sources
+    two caps of ``chordwise_panels / 2``, `bem.mesh.foil_panel_mesh`) and the free-surface sources
     (``streamwise_panels`` x ``spanwise_panels`` of ``[mesh.free_surface]`` for the models with panels);
     the wake is not an unknown. The solver holds N x N dense arrays: the matrix (float64) and, while
-    LAPACK factorises it, its LU: 4 N^2 bytes for float32 precision (one float32 copy in the Fortran
-    order ``getrf`` factorises in place, `bem.krylov.factorise`), 8 N^2 for float64 (the LAPACK
+    LAPACK factorizes it, its LU: 4 N^2 bytes for float32 precision (one float32 copy in the Fortran
+    order ``getrf`` factorizes in place, `bem.krylov.factorize`), 8 N^2 for float64 (the LAPACK
     wrapper's Fortran-ordered copy). The image models' mirrored doublet block, 8 n_body^2, exists only
     during the assembly, before the LU: their peak is the larger of the two. Besides these: the
     free-surface panels' influence on themselves (8 n_fs^2) and on the foil's rows (8 n_fs n_body),
@@ -520,10 +519,10 @@ def estimate_flow_problem(
     surface = free_surface_settings
     n_fs = surface.streamwise_panels * surface.spanwise_panels if model.has_panels else 0
     size = n_body + n_fs
-    lu_bytes = 4.0 if settings.precision is FactorisationPrecision.FLOAT32 else 8.0
+    lu_bytes = 4.0 if settings.precision is FactorizationPrecision.FLOAT32 else 8.0
     images = model in (FreeSurfaceModel.RIGID_LID, FreeSurfaceModel.ZERO_POTENTIAL)
-    factorisation_or_images = max(lu_bytes * size**2, 8.0 * n_body**2 if images else 0.0)
-    memory = 8.0 * size**2 + factorisation_or_images + 8.0 * (n_fs**2 + n_fs * n_body + 2 * size * spanwise)
+    factorization_or_images = max(lu_bytes * size**2, 8.0 * n_body**2 if images else 0.0)
+    memory = 8.0 * size**2 + factorization_or_images + 8.0 * (n_fs**2 + n_fs * n_body + 2 * size * spanwise)
     fields = []
     if n_body >= 0.25 * size:
         fields.append("mesh.bem")
@@ -535,7 +534,7 @@ def estimate_flow_problem(
     return SizeEstimate(
         model="the panel system",
         fields=tuple(fields),
-        size=f"{size:,} unknowns ({parts}): a dense {size:,} x {size:,} matrix and its LU factorisation",
+        size=f"{size:,} unknowns ({parts}): a dense {size:,} x {size:,} matrix and its LU factorization",
         memory_bytes=memory,
         advice="use fewer panels (mesh.bem.chordwise_panels, spanwise_panels; mesh.free_surface)",
     )
@@ -547,5 +546,5 @@ def prepare(problem: FlowProblem, **options) -> FlowSolver:
 
 
 def solve(problem: FlowProblem, **options) -> FlowResult:
-    """Solve a flow problem once (assembly, factorisation, Kutta condition)."""
+    """Solve a flow problem once (assembly, factorization, Kutta condition)."""
     return FlowSolver(problem, **options).solve()

@@ -4,7 +4,7 @@
    panels, Neumann-Kelvin, validation condition at alpha = 4 deg): a cold solve (free-surface
    self-influence, assembly, LU, pressure Kutta) and a re-solve after a small deformation (tip bent up
    by 1 % of the span, 0.3 deg nose-up twist at the tip: an FSI iteration), each as a ratio to one dense
-   float64 LU factorisation (scipy.linalg.lu_factor) of a matrix of the same size, timed in the same
+   float64 LU factorization (scipy.linalg.lu_factor) of a matrix of the same size, timed in the same
    run (the mean of one timing before and one after). Targets: cold <= 1.5, re-solve <= 0.2.
 2. CL against h/c at alpha = 4 deg for 0.8 and 1.2 m/s: Neumann-Kelvin with the rigid-lid (Fr -> 0)
    and phi = 0 (Fr -> infinity) image limits at each depth; a PNG figure and the numbers, with a flag
@@ -105,7 +105,7 @@ def speed_benchmark(setup, report: BenchmarkReport) -> dict:
         "cl_resolved": warm.cl,
         "resolve_gmres_iterations": warm.info.gmres_iterations,
         "resolve_kutta_iterations": warm.info.kutta_iterations,
-        "resolve_factorised": warm.info.factorised,
+        "resolve_factorised": warm.info.factorized,
         "targets": {"cold_solve_over_lu": 1.5, "resolve_over_lu": 0.2},
     }
 

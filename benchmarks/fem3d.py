@@ -7,7 +7,7 @@
    comparison loads; with three levels, the observed order and GCI (`foiltools.gci`).
 2. **Element choice**: station displacement and twist under ``tip-force:100@0.25`` with 4-node and
    10-node tetrahedra against DOFs; errors against the Richardson value of the TET10 levels.
-3. **Solvers**: factorisation + solve time and peak memory of each direct solver that imports here, on
+3. **Solvers**: factorization + solve time and peak memory of each direct solver that imports here, on
    the medium (and, without ``--quick``, fine) system, each in a fresh process.
 4. **3D vs 1D** (when `foilfsi.structural_models` is available): station displacement, twist and bend-twist
    ratio of the linear beam against the comparison level, and the 3D-over-1D solve time ratio measured
@@ -74,7 +74,7 @@ def _station_results(model: Any, loads: tuple[str, ...] = LOADS) -> tuple[dict[s
 
 
 def level_worker(level: str) -> dict[str, Any]:
-    """Mesh, assemble, factorise and solve one level in this (fresh) process; timings and peak memory."""
+    """Mesh, assemble, factorize and solve one level in this (fresh) process; timings and peak memory."""
     from fem3d import build_foil_model, foil_mesh
     from fem3d.settings import MeshLevel
     from foilfsi.setup import load_setup
@@ -106,7 +106,7 @@ def level_worker(level: str) -> dict[str, Any]:
 
 
 def solver_worker(matrix_path: str, solver: str) -> dict[str, Any]:
-    """Factorise and solve a saved system with one solver in this (fresh) process."""
+    """Factorize and solve a saved system with one solver in this (fresh) process."""
     import scipy.sparse as sp
 
     data = np.load(matrix_path)
@@ -333,7 +333,7 @@ def _level_study(report: Any, quick: bool) -> dict[str, Any]:
         times = record["time_s"]
         print(
             f"level {name:6s}: {record['n_dofs']:7d} DOFs, mesh {times['mesh']:.2f} s, assemble {times['assemble']:.2f} s, "
-            f"factorise {times['factorize']:.2f} s, 3 solves {times['solve_3_loads']:.2f} s, peak {record['peak_memory_mb']:.0f} MB"
+            f"factorize {times['factorize']:.2f} s, 3 solves {times['solve_3_loads']:.2f} s, peak {record['peak_memory_mb']:.0f} MB"
         )
         for key in ("mesh", "assemble", "factorize"):
             report.time_s[f"{name}_{key}"] = times[key]
@@ -389,7 +389,7 @@ def _solver_study(report: Any, quick: bool) -> None:
                 solver_rows.append(row)
                 if "total_s" in row:
                     print(
-                        f"solver {solver:8s} {level:6s} {row['n_dofs']:7d} DOFs: factorise {row['factorize_s']:.2f} s, "
+                        f"solver {solver:8s} {level:6s} {row['n_dofs']:7d} DOFs: factorize {row['factorize_s']:.2f} s, "
                         f"solve {row['solve_s']:.3f} s, peak {row['peak_memory_mb']:.0f} MB, residual {row['relative_residual']:.1e}"
                     )
                     report.time_s[f"solver_{solver}_{level}"] = row["total_s"]

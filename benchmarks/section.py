@@ -3,7 +3,7 @@
 ``python -m benchmarks.section [--quick]``.
 
 Accuracy cases (each against its published or closed-form reference, see tests/test_section_*.py):
-BECAS/VABS S3 at 22.5 deg (K13, K46) and C2 (shear centre), the Chen et al. (2010) aluminium tube
+BECAS/VABS S3 at 22.5 deg (K13, K46) and C2 (shear center), the Chen et al. (2010) aluminium tube
 (exact GJ), and the default foil's skin alone against Bredt's GJ and the thin-walled K45.
 
 Mesh levels: the default case's ``[mesh.section]`` settings refined by 0.25 ... 4 (``--quick``: up to 2).
@@ -239,7 +239,7 @@ def main(argv: list[str] | None = None) -> dict:
             level["shear_center_x_m"] - finest["shear_center_x_m"]
         ) / abs(finest["shear_center_x_m"])
     # the converged level: all significant K terms (the 21 of the upper triangle that are not symmetry
-    # zeros) and the shear centre within 0.2 % of the finest level
+    # zeros) and the shear center within 0.2 % of the finest level
     converged_index = next(
         i
         for i, level in enumerate(levels)

@@ -22,8 +22,8 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
-from numpy.typing import NDArray
 
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 from hydrofoil.motion import StationMotion
 
@@ -39,8 +39,6 @@ __all__ = [
     "StructuralModelKind",
     "StructuralState",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 def _points(value: object, name: str, rows: int | None = None) -> FloatArray:
@@ -62,7 +60,7 @@ class FluidLoads:
     vertices : (n_vertices, 3)
         The fluid surface vertices these loads were computed on, m.
     centers : (n_faces, 3)
-        Face centres on that surface, m.
+        Face centers on that surface, m.
     area_vectors : (n_faces, 3)
         Outward normal times area of each face, m^2.
     forces : (n_faces, 3)
@@ -244,7 +242,7 @@ class HydrofoilFluid(FluidModel, Protocol):
 
     @property
     def reference_centers(self) -> FloatArray:
-        """Undeformed panel centres (n_panels, 3), foil frame, m."""
+        """Undeformed panel centers (n_panels, 3), foil frame, m."""
         ...
 
     @property

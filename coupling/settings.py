@@ -68,7 +68,7 @@ class CouplingSettings:
         interpolant (0: one global interpolant), support radius of the Wendland kernel (m).
     cut_panels
         1D model: cut the fluid panels at the planes through the beam nodes (seed paper §3.4.2);
-        false applies each panel's force at its centre.
+        false applies each panel's force at its center.
     """
 
     eps_structure: float = 0.005

@@ -86,7 +86,7 @@ class StripTheory:
 
     @property
     def strip_y(self) -> FloatArray:
-        """Span position (n_strips,) of the strip centres, m."""
+        """Span position (n_strips,) of the strip centers, m."""
         return (np.arange(self.n_strips) + 0.5) * self.strip_width
 
     @property

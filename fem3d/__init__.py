@@ -3,7 +3,7 @@
 Depends on `hydrofoil` only (never on beam1d, bem or coupling). Heavy libraries (gmsh, scikit-fem,
 meshio) are imported inside the functions that need them.
 
-Typical use (factorise once, solve many load vectors)::
+Typical use (factorize once, solve many load vectors)::
 
     model = build_foil_model(case, level=MeshLevel.MEDIUM)
     response = model.solve(model.load_vector(parse_load("tip-force:100@0.25")))

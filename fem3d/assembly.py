@@ -27,6 +27,7 @@ from fem3d.settings import RootClamp, SkinModel, SolidElement
 from fem3d.skin import SkinSurface, membrane_stiffness, skin_stiffness_matrices, skin_surface
 from fem3d.station import contour_weights
 from fem3d.tie import project_on_surface
+from foiltools.arrays import FloatArray, IntArray
 from foiltools.errors import InputError
 from hydrofoil import Case, OrthotropicMaterial
 
@@ -47,8 +48,6 @@ __all__ = [
     "wetted_skin",
 ]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 # Cyclic and anticyclic (c, d, e, sign) of the Levi-Civita symbol: (theta x v)_c = sum eps_cde theta_d v_e.
 _CROSS_TERMS = ((0, 1, 2, 1.0), (0, 2, 1, -1.0), (1, 2, 0, 1.0), (1, 0, 2, -1.0), (2, 0, 1, 1.0), (2, 1, 0, -1.0))

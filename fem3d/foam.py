@@ -19,10 +19,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
-from numpy.typing import NDArray
 
 from fem3d.mesh import FoilMesh
 from fem3d.settings import SolidElement
+from foiltools.arrays import FloatArray, IntArray
 from hydrofoil import OrthotropicMaterial, rotated_stiffness
 
 if TYPE_CHECKING:  # scikit-fem is imported where a space is built (no work at import)
@@ -30,8 +30,6 @@ if TYPE_CHECKING:  # scikit-fem is imported where a space is built (no work at i
 
 __all__ = ["CORE_MATERIAL_AXES", "FoamSpace", "core_stiffness", "foam_body_force", "foam_space", "foam_stiffness"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 # Columns: the material axes 1, 2, 3 of the core in the foil frame.
 CORE_MATERIAL_AXES = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])

@@ -9,9 +9,10 @@ triangle's consistent matrix A/12 [[2,1,1],[1,2,1],[1,1,2]]).
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from fem3d.skin import face_areas_and_normals
+from foiltools.arrays import FloatArray, IntArray
 from foiltools.errors import InputError
 from hydrofoil import FlowCondition, Water
 
@@ -23,8 +24,6 @@ __all__ = [
     "surface_pressure_load",
 ]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 _CONSISTENT = np.array([[2.0, 1.0, 1.0], [1.0, 2.0, 1.0], [1.0, 1.0, 2.0]]) / 12.0
 

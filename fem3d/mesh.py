@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 from fem3d.settings import Fem3dMeshSizes, Fem3dSettings, MeshLevel
 from foiltools import gmsh_session
+from foiltools.arrays import FloatArray, IntArray
 from foiltools.errors import InputError
 from hydrofoil import Case
 
@@ -38,8 +39,6 @@ __all__ = [
     "tetrahedron_volumes",
 ]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 _TET_FACES = np.array([[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]])  # outward for a positive tetrahedron
 #: interior nodes of gmsh's section mesh per A / h^2 (A the section area, h the smaller of the mean

@@ -1,4 +1,4 @@
-"""The assembled 3D foil: foam + skin + tie + root clamp, factorised once for many load vectors.
+"""The assembled 3D foil: foam + skin + tie + root clamp, factorized once for many load vectors.
 
 Degrees of freedom (the *full* vector, length ``layout.n_full``):
 
@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from fem3d.assembly import (
     DofLayout,
@@ -55,6 +55,7 @@ from fem3d.mesh import FoilMesh, estimate_foil_mesh, foil_mesh
 from fem3d.settings import Fem3dSettings, MeshLevel, RootClamp, SkinModel, SolidElement
 from fem3d.skin import SkinSurface, foam_density_correction
 from fem3d.station import SectionMotion, fit_section_motion
+from foiltools.arrays import FloatArray, IntArray
 from foiltools.errors import InputError
 from foiltools.machine import SizeEstimate, format_count
 from foiltools.sparse_solvers import Factorization, SparseSolver, factorize
@@ -62,15 +63,13 @@ from hydrofoil import Case, FlowCondition, LoadCase, LoadKind
 
 __all__ = ["DofLayout", "FoilModel", "FoilResponse", "build_foil_model", "estimate_foil_model", "reference_condition"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 # Memory of `build_foil_model` (`estimate_foil_model`), calibrated on the default foil with TET10 foam,
 # shell skin and PARDISO at the coarse, medium and fine levels and one 1.5 times finer (12,291 to
 # 390,231 DOFs; peak resident memory above the interpreter's: 159 MB, 470 MB, 1.67 GB, 6.29 GB):
 # * assembly: the COO triplets of the element matrices and their CSR copies, 48 to 50 kB per TET10
 #   (900 entries), so 56 bytes per element-matrix entry;
-# * factorisation: 105 bytes per stiffness nonzero (the assembled, tied and clamped matrices kept,
+# * factorization: 105 bytes per stiffness nonzero (the assembled, tied and clamped matrices kept,
 #   and the solver's copy) plus the factor, 110 bytes x DOFs^(4/3): the fill of nested dissection on a
 #   3D mesh grows as n^(4/3) (George 1973; Lipton, Rose and Tarjan 1979). Both fit the two finest
 #   levels to 2 %; the stiffness has 83 to 85 nonzeros per DOF, 0.376 per element-matrix entry.
@@ -107,7 +106,7 @@ class FoilResponse:
 
 @dataclass
 class FoilModel:
-    """An assembled, clamped and factorised 3D foil (build it with `build_foil_model`).
+    """An assembled, clamped and factorized 3D foil (build it with `build_foil_model`).
 
     Attributes
     ----------
@@ -128,7 +127,7 @@ class FoilModel:
     free
         Reduced DOFs that are not clamped.
     factorization
-        The factorised K_r[free, free].
+        The factorized K_r[free, free].
     times
         Wall times of the stages, s.
     """
@@ -215,7 +214,7 @@ class FoilModel:
     # --- solve ---------------------------------------------------------------------------------
 
     def solve(self, load: FloatArray) -> FoilResponse:
-        """Displacements under a full load vector (factorisation reused)."""
+        """Displacements under a full load vector (factorization reused)."""
         f = np.asarray(load, dtype=float)
         if f.shape != (self.layout.n_full,):
             raise InputError("load", f"expected a full load vector of length {self.layout.n_full}, got shape {f.shape}")
@@ -226,7 +225,7 @@ class FoilModel:
         solution = self.factorization.solve(rhs)
         residual = rhs - self.reduced_stiffness @ solution
         # Normwise backward error ||r|| / (||K|| ||u|| + ||f||) (infinity norms): round-off level means
-        # the factorisation solved the system as accurately as its conditioning allows.
+        # the factorization solved the system as accurately as its conditioning allows.
         matrix_norm = float(abs(self.reduced_stiffness).sum(axis=1).max())
         scale = matrix_norm * float(np.abs(solution).max(initial=0.0)) + float(np.abs(rhs).max(initial=0.0))
         backward_error = float(np.abs(residual).max(initial=0.0)) / scale if scale > 0 else 0.0
@@ -310,7 +309,7 @@ def estimate_foil_model(
 
     The counts come from `estimate_foil_mesh`; the DOFs are the foam's translations (nodes, and edges
     for TET10) and the shell rotations of the skin points, less the TET10 mid-edge DOFs tied to the skin
-    and the clamped root; the memory is the larger of the assembly and the factorisation stages (the
+    and the clamped root; the memory is the larger of the assembly and the factorization stages (the
     calibration is in the comment above `_ASSEMBLY_BYTES_PER_ENTRY`).
     """
     level = settings.level if level is None else level
@@ -327,7 +326,7 @@ def estimate_foil_model(
     element_entries = (3 * (10 if quadratic else 4)) ** 2
     entries = element_entries * counts.tetrahedra
     assembly = _ASSEMBLY_BYTES_PER_ENTRY * entries
-    factorisation = _HELD_BYTES_PER_NONZERO * _NONZEROS_PER_ENTRY * entries + _FILL_BYTES * float(dofs) ** (4.0 / 3.0)
+    factorization = _HELD_BYTES_PER_NONZERO * _NONZEROS_PER_ENTRY * entries + _FILL_BYTES * float(dofs) ** (4.0 / 3.0)
     return SizeEstimate(
         model=f"the 3D model at level '{level.value}'",
         fields=(f"mesh.fem3d.{level.value}",),
@@ -336,7 +335,7 @@ def estimate_foil_model(
             f"{sizes.chordwise_nodes}, span_layers = {sizes.span_layers}, thickness_elements = "
             f"{sizes.thickness_elements})"
         ),
-        memory_bytes=max(assembly, factorisation),
+        memory_bytes=max(assembly, factorization),
         advice="use fewer nodes, layers or thickness elements at that level, or a coarser level (--mesh)",
     )
 
@@ -354,7 +353,7 @@ def build_foil_model(
     clamped_nodes: ArrayLike | None = None,
     clamp: RootClamp | None = None,
 ) -> FoilModel:
-    """Mesh (unless given), assemble, tie, clamp and factorise the 3D foil of a case.
+    """Mesh (unless given), assemble, tie, clamp and factorize the 3D foil of a case.
 
     Parameters
     ----------

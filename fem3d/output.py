@@ -11,15 +11,13 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
 
 from fem3d.model import FoilModel, FoilResponse
 from fem3d.settings import SkinModel
+from foiltools.arrays import FloatArray
 from foiltools.files import atomic_path
 
 __all__ = ["ply_strains", "skin_strains", "write_vtu"]
-
-FloatArray = NDArray[np.float64]
 
 
 def skin_strains(model: FoilModel, response: FoilResponse) -> tuple[FloatArray, FloatArray]:

@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from fem3d.mesh import FoilMesh
+from foiltools.arrays import FloatArray, IntArray
 from foiltools.errors import InputError
 from hydrofoil import AngleReference, Case, Laminate, LaminateStiffness, laminate_stiffness, local_ply_angles
 
@@ -40,8 +41,6 @@ __all__ = [
     "skin_surface",
 ]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 _SPAN = np.array([0.0, 1.0, 0.0])
 _CHORD = np.array([1.0, 0.0, 0.0])

@@ -13,14 +13,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 from hydrofoil.motion import StationMotion
 
 __all__ = ["SectionMotion", "contour_weights", "fit_section_motion"]
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -46,8 +45,8 @@ def contour_weights(points: FloatArray) -> FloatArray:
     near its mid-chord) and each gets half the distance to its two neighbours.
     """
     p = np.asarray(points, dtype=float)
-    centre = p.mean(axis=0)
-    angle = np.arctan2(p[:, 2] - centre[2], p[:, 0] - centre[0])
+    center = p.mean(axis=0)
+    angle = np.arctan2(p[:, 2] - center[2], p[:, 0] - center[0])
     order = np.argsort(angle)
     ordered = p[order]
     segment = np.linalg.norm(np.roll(ordered, -1, axis=0) - ordered, axis=1)
@@ -81,8 +80,8 @@ def fit_section_motion(
         )
     w = contour_weights(p) if weights is None else np.asarray(weights, dtype=float)
     w = w / w.sum()
-    centre = w @ p
-    dx, dz = p[:, 0] - centre[0], p[:, 2] - centre[2]
+    center = w @ p
+    dx, dz = p[:, 0] - center[0], p[:, 2] - center[2]
     mean = w @ u
     twist = float(np.sum(w * (u[:, 0] * dz - u[:, 2] * dx)) / np.sum(w * (dx * dx + dz * dz)))
     fitted_x = mean[0] + twist * dz
@@ -91,9 +90,9 @@ def fit_section_motion(
     reference = np.asarray(reference_point, dtype=float)
     displacement = np.array(
         [
-            mean[0] + twist * (reference[2] - centre[2]),
+            mean[0] + twist * (reference[2] - center[2]),
             mean[1],
-            mean[2] - twist * (reference[0] - centre[0]),
+            mean[2] - twist * (reference[0] - center[0]),
         ]
     )
     return SectionMotion(

@@ -13,16 +13,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from fem3d.foam import FoamSpace
 from fem3d.settings import SolidElement
+from foiltools.arrays import FloatArray, IntArray
 
 __all__ = ["SurfaceProjection", "closest_points_on_triangles", "project_on_surface"]
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 
 @dataclass(frozen=True)

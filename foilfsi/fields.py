@@ -12,9 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["FaceField", "ModelFields", "Spanwise", "SurfaceState"]
+from foiltools.arrays import FloatArray
 
-FloatArray = NDArray[np.float64]
+__all__ = ["FaceField", "ModelFields", "Spanwise", "SurfaceState"]
 
 
 @dataclass(frozen=True)
@@ -68,9 +68,9 @@ class ModelFields:
     ----------
     surface
         The 3D skin, or the 1D model's reconstructed surface.
-    centreline : (k, 3) or None
+    centerline : (k, 3) or None
         Undeformed beam reference line (1D model), m.
-    centreline_displacement : (k, 3) or None
+    centerline_displacement : (k, 3) or None
         Its displacement, m.
     pressure, free_surface
         Panel-method fields of an FSI run, in the flow frame.
@@ -80,8 +80,8 @@ class ModelFields:
     """
 
     surface: SurfaceState | None = None
-    centreline: FloatArray | None = None
-    centreline_displacement: FloatArray | None = None
+    centerline: FloatArray | None = None
+    centerline_displacement: FloatArray | None = None
     pressure: FaceField | None = None
     free_surface: FaceField | None = None
     iterations: tuple[tuple[int, ModelFields], ...] = ()

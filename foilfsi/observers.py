@@ -26,10 +26,9 @@ from coupling.interfaces import FluidLoads, HydrofoilStructure, StationMotion, S
 from fem3d.settings import MeshLevel
 from foilfsi.fields import FaceField, ModelFields, Spanwise
 from foilfsi.setup import CaseSetup
+from foiltools.arrays import FloatArray
 
 __all__ = ["FluidSolve", "ObservedFluid", "ObservedStructure", "coupled_run_fields"]
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -63,7 +62,7 @@ class ObservedFluid:
 
     @property
     def reference_centers(self) -> FloatArray:
-        """Undeformed panel centres (n_panels, 3), foil frame, m."""
+        """Undeformed panel centers (n_panels, 3), foil frame, m."""
         return self.fluid.reference_centers
 
     @property
@@ -185,7 +184,7 @@ def coupled_run_fields(
     Returns
     -------
     fields
-        The final state's `ModelFields` (surface, centreline, pressure, free surface) with one snapshot
+        The final state's `ModelFields` (surface, centerline, pressure, free surface) with one snapshot
         per iteration in ``iterations``.
     spanwise
         Vertical displacement and twist along the span of the converged state (absolute: flow, weight

@@ -1,7 +1,7 @@
 """The models of a case setup, built and prepared for coupling, and their coupled runs.
 
 `prepared_structure` asks the model's family (`foilfsi.structural_models.family`) to build it (the beam
-from its section analysis, the 3D foil meshed, assembled and factorised) and to prepare it for
+from its section analysis, the 3D foil meshed, assembled and factorized) and to prepare it for
 coupling (the beam's panel cutting, the 3D foil's IDW and RBF transfers). Everything downstream sees a
 `coupling.interfaces.HydrofoilStructure` and never asks which one it is.
 
@@ -20,13 +20,13 @@ from dataclasses import dataclass
 from typing import Any, cast
 
 import numpy as np
-from numpy.typing import NDArray
 
 from coupling.fsi import FsiResult
 from coupling.interfaces import HydrofoilStructure, StructuralModelKind
 from coupling.loop import IterationRecord
 from fem3d.settings import MeshLevel
 from foilfsi.setup import CaseSetup
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 from hydrofoil.flow import FlowCondition
 
@@ -40,8 +40,6 @@ __all__ = [
     "prepared_structure",
     "run_fsi",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 def beam_model(setup: CaseSetup, **options: Any) -> Any:

@@ -21,12 +21,12 @@ from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
-from numpy.typing import NDArray
 
 from coupling.interfaces import HydrofoilStructure, StructuralModelKind
 from fem3d.settings import MeshLevel
 from foilfsi.fields import ModelFields, Spanwise, SurfaceState
 from foilfsi.setup import CaseSetup
+from foiltools.arrays import FloatArray
 from foiltools.timing import Timer
 from hydrofoil.case import Case
 from hydrofoil.loads import LoadCase, LoadKind
@@ -45,7 +45,6 @@ __all__ = [
     "spanwise_stations",
 ]
 
-FloatArray = NDArray[np.float64]
 
 #: Tip forces of the beam's bend-twist ratio in ``foilfsi structure`` (two, N; small: the slope is linear).
 BEND_TWIST_FORCES_N = (10.0, 20.0)
@@ -100,7 +99,7 @@ class Built:
     @property
     def total_time(self) -> float:
         """Building the model from nothing, s: the section stage (beam) and the build (the 3D model's mesh,
-        assembly and factorisation are part of its build).
+        assembly and factorization are part of its build).
         """
         return float(sum(self.time_s.get(stage, 0.0) for stage in ("section", "clamp", "build")))
 
@@ -184,7 +183,7 @@ class StructuralModelFamily(Protocol):
 
     def build(self, setup: CaseSetup, level: MeshLevel, *, sections: Any = None) -> Built:
         """Build the model of a setup (the beam from its section analysis, the 3D model meshed,
-        assembled and factorised).
+        assembled and factorized).
         """
         ...
 
@@ -205,7 +204,7 @@ class StructuralModelFamily(Protocol):
         ...
 
     def fields(self, setup: CaseSetup, built: Built, state: Any, level: MeshLevel) -> ModelFields:
-        """The surface (and the beam's centreline) for the recording."""
+        """The surface (and the beam's centerline) for the recording."""
         ...
 
     def coupled_fields(self, setup: CaseSetup, structure: Any, state: Any, level: MeshLevel) -> ModelFields:
@@ -273,7 +272,7 @@ class BeamFamily:
             "tracked_point": "mid-chord on the chord line",
         }
         notes = [
-            f"beam: {model.n_elements} elements along the shear centre, {solution.kinematics.value} solve, "
+            f"beam: {model.n_elements} elements along the shear center, {solution.kinematics.value} solve, "
             f"K45 x {details['k45_scale']:g}",
         ]
         if bend_twist:
@@ -333,7 +332,7 @@ class BeamFamily:
         )
 
     def fields(self, setup: CaseSetup, built: Built, state: Any, level: MeshLevel) -> ModelFields:
-        """The reconstructed surface (rigid sections at the 3D mesh's layers) and the centreline."""
+        """The reconstructed surface (rigid sections at the 3D mesh's layers) and the centerline."""
         from beam1d import displaced_points
         from beam1d.output import surface_quads
         from foilfsi.recording import triangulated
@@ -344,11 +343,11 @@ class BeamFamily:
             flat, triangulated(surface_quads(grid.shape[0], grid.shape[1])), displaced_points(state, flat) - flat
         )
         return ModelFields(
-            surface=surface, centreline=state.model.nodes.copy(), centreline_displacement=state.displacements.copy()
+            surface=surface, centerline=state.model.nodes.copy(), centerline_displacement=state.displacements.copy()
         )
 
     def coupled_fields(self, setup: CaseSetup, structure: Any, state: Any, level: MeshLevel) -> ModelFields:
-        """The reconstructed surface and centreline of a `coupling.adapters.beam.BeamState`."""
+        """The reconstructed surface and centerline of a `coupling.adapters.beam.BeamState`."""
         return self.fields(setup, Built(structure.model), state.solution, level)
 
     def prepared(self, setup: CaseSetup, built: Built, fluid: Any, level: MeshLevel) -> HydrofoilStructure:
@@ -424,7 +423,7 @@ class FoilFamily:
     surface_name: str = "skin"
 
     def build(self, setup: CaseSetup, level: MeshLevel, *, sections: Any = None) -> Built:
-        """Mesh, assemble, tie, clamp and factorise the 3D model at ``level``."""
+        """Mesh, assemble, tie, clamp and factorize the 3D model at ``level``."""
         from fem3d import build_foil_model
 
         del sections  # the 3D model has no section stage

@@ -1,4 +1,4 @@
-"""Sparse direct solvers for symmetric positive definite systems: factorise once, solve many.
+"""Sparse direct solvers for symmetric positive definite systems: factorize once, solve many.
 
 Shared by the 3D model (`fem3d`) and the restrained-warping prism of the section analysis
 (`beam1d.section.end_effects`).
@@ -17,13 +17,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from numpy.typing import NDArray
 
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 
 __all__ = ["Factorization", "SparseSolver", "available_solvers", "factorize", "resolved_solver"]
-
-FloatArray = NDArray[np.float64]
 
 
 class SparseSolver(enum.Enum):
@@ -37,7 +35,7 @@ class SparseSolver(enum.Enum):
 
 @dataclass(frozen=True)
 class Factorization:
-    """A factorised matrix: ``solve(rhs)`` for rhs of shape (n,) or (n, k).
+    """A factorized matrix: ``solve(rhs)`` for rhs of shape (n,) or (n, k).
 
     Attributes
     ----------
@@ -108,7 +106,7 @@ def resolved_solver(solver: SparseSolver, field: str = "mesh.fem3d.solver") -> S
 
 
 def factorize(matrix: sp.spmatrix, solver: SparseSolver = SparseSolver.AUTO) -> Factorization:
-    """Factorise a symmetric positive definite sparse matrix.
+    """Factorize a symmetric positive definite sparse matrix.
 
     Parameters
     ----------

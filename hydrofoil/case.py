@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 from foiltools.schema import TableReader
 from hydrofoil.flow import FlowCondition, Water
@@ -53,8 +54,6 @@ __all__ = [
 DEFAULT_CASE = "ifremer-naca0015"
 #: The top-level tables of a case file that hold solver settings, read by the application.
 SOLVER_TABLES = ("mesh", "beam", "coupling")
-
-FloatArray = NDArray[np.float64]
 
 
 class Surface(enum.Enum):
@@ -202,7 +201,7 @@ def _read_material(name: str, table: TableReader) -> OrthotropicMaterial:
     kind = table.string("type", choices=_MATERIAL_TYPES)
     modulus: dict[str, Any] = {"minimum": 0.0, "maximum": 1.0e13, "exclusive_minimum": True, "unit": "Pa"}
     ratio: dict[str, Any] = {"minimum": -1.0, "maximum": 10.0, "exclusive_minimum": True}
-    # Every material has mass: the section's mass centre (and the beam's inertia) needs a mass > 0.
+    # Every material has mass: the section's mass center (and the beam's inertia) needs a mass > 0.
     density = table.number("density_kg_m3", minimum=0.0, maximum=1.0e5, exclusive_minimum=True, unit="kg/m^3")
     material: OrthotropicMaterial
     try:

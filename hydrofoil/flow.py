@@ -16,13 +16,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 
 __all__ = ["FlowCondition", "Water"]
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

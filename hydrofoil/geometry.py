@@ -19,9 +19,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy.integrate import simpson
 
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 
 __all__ = [
@@ -32,7 +33,6 @@ __all__ = [
     "polygon_properties",
 ]
 
-FloatArray = NDArray[np.float64]
 
 _THICKNESS_COEFFICIENTS_OPEN = (0.2969, -0.1260, -0.3516, 0.2843, -0.1015)
 _THICKNESS_COEFFICIENTS_CLOSED = (0.2969, -0.1260, -0.3516, 0.2843, -0.1036)

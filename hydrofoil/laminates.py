@@ -29,8 +29,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 from hydrofoil.materials import OrthotropicMaterial
 
@@ -46,7 +47,6 @@ __all__ = [
     "transformed_shear_stiffness",
 ]
 
-FloatArray = NDArray[np.float64]
 
 SHEAR_CORRECTION = 5.0 / 6.0
 

@@ -15,8 +15,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 
 __all__ = [
@@ -26,8 +26,6 @@ __all__ = [
     "rotated_stiffness",
     "transversely_isotropic_material",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 def _check_positive(name: str, field: str, value: float) -> None:

@@ -12,11 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+
+from foiltools.arrays import FloatArray
 
 __all__ = ["StationMotion"]
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

@@ -36,7 +36,7 @@ class SectionSummary:
     buoyancy_per_length
         rho_water g A, N/m (upward; the whole section is submerged).
     centroid
-        Area centroid (x, z) in the section frame (buoyancy centre), m.
+        Area centroid (x, z) in the section frame (buoyancy center), m.
     """
 
     area: float

@@ -19,9 +19,9 @@ ORDER = np.array([1, 0, 2, 4, 3, 5])  # section order [y, x, z] from global [x, 
 
 
 def isotropic_section(shear_center: tuple[float, float] = (0.0, 0.0)) -> SectionProperties:
-    """Diagonal section law about its shear centre, section order [EA, kGA, kGA, GJ, EI_x, EI_z].
+    """Diagonal section law about its shear center, section order [EA, kGA, kGA, GJ, EI_x, EI_z].
 
-    The compliance is stored about the section origin, the shear centre lying at ``shear_center``.
+    The compliance is stored about the section origin, the shear center lying at ``shear_center``.
     """
     stiffness = np.diag(
         [E * AREA, SHEAR_FACTOR * G * AREA, SHEAR_FACTOR * G * AREA, G * J_TORSION, E * I_VERTICAL, E * I_CHORDWISE]

@@ -17,10 +17,10 @@ linear solve, from the condition of the system, so that its size has a reason:
   and thread counts (the machine may run other jobs, so a multithreaded solver need not repeat its
   round-off from one run to the next).
 * Up to 1000 unknowns the condition number is the dense 2-norm one; above, it is the 1-norm one,
-  estimated from a sparse factorisation with Hager's method as refined by Higham and Tisseur
+  estimated from a sparse factorization with Hager's method as refined by Higham and Tisseur
   (SIAM J. Matrix Anal. Appl. 21 (2000) 1185-1201; `scipy.sparse.linalg.onenormest` with one probe
   vector, which makes it deterministic; within a small factor of the true value). A model that
-  holds its own factorisation (the 3D foil) gives it to `factored_condition`, which needs no other.
+  holds its own factorization (the 3D foil) gives it to `factored_condition`, which needs no other.
 * The warping system of a section analysis is a saddle-point system (the rigid warping modes are
   constrained): `warping_condition` estimates its 1-norm condition the same way after Jacobi scaling,
   and `warping_solve_tolerance` is 100 times it times EPS. Thin walls, small elements and soft cores
@@ -87,8 +87,8 @@ def factored_condition(matrix, solve) -> float:
     matrix
         Sparse square matrix K (n, n) with a positive diagonal.
     solve
-        A function returning K^-1 b for a vector b (n,), e.g. a model's factorisation; (D K D)^-1 is
-        applied as D^-1 K^-1 D^-1, so no other factorisation is made. K must be symmetric (the
+        A function returning K^-1 b for a vector b (n,), e.g. a model's factorization; (D K D)^-1 is
+        applied as D^-1 K^-1 D^-1, so no other factorization is made. K must be symmetric (the
         transposed products use the same solve).
     """
     import scipy.sparse as sparse
@@ -109,7 +109,7 @@ def factored_condition(matrix, solve) -> float:
 def one_norm_condition(matrix, **splu_options) -> float:
     """Estimated 1-norm condition number ||A||_1 ||A^-1||_1 of a sparse matrix (module doc).
 
-    ``splu_options`` are passed to `scipy.sparse.linalg.splu` (the factorisation that applies A^-1).
+    ``splu_options`` are passed to `scipy.sparse.linalg.splu` (the factorization that applies A^-1).
     """
     import scipy.sparse as sparse
     import scipy.sparse.linalg as sparse_linalg
@@ -145,7 +145,7 @@ def warping_condition(mesh) -> float:
     modes = sparse.csc_matrix(modes / np.linalg.norm(modes, axis=0))
     stiffness = sparse.diags(scale) @ system.e @ sparse.diags(scale)
     saddle = sparse.bmat([[stiffness, modes], [modes.T, None]], format="csc")
-    # the section solver's own factorisation: symmetric mode keeps the zero block's pivots last
+    # the section solver's own factorization: symmetric mode keeps the zero block's pivots last
     return one_norm_condition(
         saddle, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
     )

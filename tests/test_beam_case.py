@@ -45,7 +45,7 @@ def end_compliance(case):
 def test_reference_load_bends_the_foil_up_and_twists_it_nose_up(case, section, end_compliance) -> None:
     """`reference` (weight + buoyancy): the foil is lighter than the water it displaces, so it bends
     up; its -30 deg lay-up (S45 > 0, docs/conventions.md) twists it nose-up although buoyancy, acting
-    behind the shear centre, alone would twist it nose-down: with K45 = 0 the twist is smaller.
+    behind the shear center, alone would twist it nose-down: with K45 = 0 the twist is smaller.
     The lumped net force equals the case's thin-wall bookkeeping (hydrofoil.net_upward_force) to 1 %
     (the thin-wall skin area errs by about t/R; the section mesh gives the FE mass).
     """
@@ -64,7 +64,7 @@ def test_reference_load_bends_the_foil_up_and_twists_it_nose_up(case, section, e
 
 def test_bend_twist_ratio_equals_the_coupled_closed_form(case, section) -> None:
     """The bend-twist ratio from tip forces (linear beam) equals the closed-form coupled cantilever
-    (`closed_form_cantilever`, the section compliance about the shear centre with the K45 correction),
+    (`closed_form_cantilever`, the section compliance about the shear center with the K45 correction),
     at the station's mid-chord point with rigid section motion.
 
     The element is exact at the nodes under end loads, and the station (1.19 m) lies inside an element
@@ -153,7 +153,7 @@ def test_cli_structure_1d_record(case, section, end_compliance, capsys, tmp_path
 
 def test_scaled_bend_twist_equals_building_with_the_factor(case, section, end_compliance) -> None:
     """Rescaling a built beam's K45 (`scaled_bend_twist`, relative factor) gives the beam built with the
-    final factor: same stiffness to round-off (the stiffness is moved to the shear centre and back, a few
+    final factor: same stiffness to round-off (the stiffness is moved to the shear center and back, a few
     tens of products per entry: 64 eps of the largest term; measured 2.6 eps) and the cumulative factor
     in ``info``. The seed paper's correction 0.74 lowers the bend-twist ratio (K45 is the only change)."""
     from beam1d import scaled_bend_twist

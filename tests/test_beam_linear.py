@@ -1,4 +1,4 @@
-"""Linear Timoshenko beam elements against closed forms (beam1d.elements, beam1d.solvers.solve_linear).
+"""Linear Timoshenko beam elements against closed forms (beam1d.elements, beam1d.solver.solve_linear).
 
 The element uses one-point (reduced) integration with the residual-bending correction of its
 compliance, which makes it the exact element of a uniform beam with any coupled 6x6 section law

@@ -65,7 +65,7 @@ def test_projection_of_one_force_follows_equations_7_to_11() -> None:
 def test_weight_and_buoyancy_half_element_lumping() -> None:
     """Uniform beam: the lumped loads sum to (rho_w A - m) g L vertically and their moment about the
     root is that of the distributed load, (rho_w A - m) g L^2 / 2 about x plus the torque of the
-    offset centres (exact for the half-element rule on a uniform beam, round-off tolerance); the end
+    offset centers (exact for the half-element rule on a uniform beam, round-off tolerance); the end
     nodes carry half of an inner node's share (seed paper §3.3). Round-off: sums and a mean over the
     n + 1 = 11 nodes, a few roundings per term: 4 (n + 1) eps of the total (measured 1 eps).
     """
@@ -82,7 +82,7 @@ def test_weight_and_buoyancy_half_element_lumping() -> None:
     resultant = loads.resultant(model, model.nodes[0])
     sums = 4 * model.n_nodes * EPS
     np.testing.assert_allclose(resultant[:3], [0.0, 0.0, net * length], rtol=0, atol=sums * abs(net) * length)
-    # torque about y of weight at x = 0.12 and buoyancy at x = 0.105 (arms from the shear centre 0.09)
+    # torque about y of weight at x = 0.12 and buoyancy at x = 0.105 (arms from the shear center 0.09)
     torque = (-(0.12 - 0.09) * (-mass * g) - (0.105 - 0.09) * (rho * area * g)) * length
     moments = [net * length**2 / 2.0, torque, 0.0]
     np.testing.assert_allclose(resultant[3:], moments, rtol=0, atol=sums * np.abs(moments).max())
@@ -100,7 +100,7 @@ def test_weight_and_buoyancy_half_element_lumping() -> None:
 
 def test_named_tip_loads_act_on_the_tip_section() -> None:
     """`tip-force:FZ@XC` acts through x = XC c on the tip chord line (moment about y = -(XC c - x_sc) FZ
-    about the shear centre), `tip-torque:MY` is the moment MY about +y; `reference` is weight and
+    about the shear center), `tip-torque:MY` is the moment MY about +y; `reference` is weight and
     buoyancy (docs/conventions.md). Exact arithmetic: a product and a difference per nodal value
     (16 eps of the force), a sum over the nodes for the resultant (4 (n + 1) eps).
     """

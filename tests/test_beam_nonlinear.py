@@ -1,4 +1,4 @@
-"""Geometrically exact beam (beam1d.solvers.solve_nonlinear) against exact large-deflection solutions."""
+"""Geometrically exact beam (beam1d.solver.solve_nonlinear) against exact large-deflection solutions."""
 
 from __future__ import annotations
 

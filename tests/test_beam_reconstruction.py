@@ -104,7 +104,7 @@ def test_reconstruction_interpolates_the_beam_and_moves_sections_rigidly() -> No
 
 def test_station_twist_and_vertical_displacement_under_a_tip_torque() -> None:
     """Tip torque T: twist T y / GJ at every station (Saint-Venant) and a point at chordwise offset d
-    behind the shear centre moves down by d theta (rigid section, small rotation); round-off of the solve,
+    behind the shear center moves down by d theta (rigid section, small rotation); round-off of the solve,
     100 cond(K) eps = 1.7e-9 (measured 4e-15)."""
     model = straight_beam(1.375, 11, isotropic_section(shear_center=(0.08, 0.0)))
     torque = 2.0

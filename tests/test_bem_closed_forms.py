@@ -47,9 +47,9 @@ def test_sphere_pressure_coefficient_matches_potential_flow():
     mesh = sphere_mesh(radius=1.0, panels_per_edge=18)
     assert mesh.n_panels == 1944
     result = solve(FlowProblem(mesh, FlowCondition(speed=2.0, alpha_deg=0.0, depth=10.0)))
-    centres = mesh.centres
-    radius = np.linalg.norm(centres, axis=1)
-    theta = np.arccos(centres[:, 0] / radius)
+    centers = mesh.centers
+    radius = np.linalg.norm(centers, axis=1)
+    theta = np.arccos(centers[:, 0] / radius)
     exact_cp = 1.0 - 2.25 * np.sin(theta) ** 2
     assert np.max(np.abs(result.pressure_coefficient - exact_cp)) < 0.01
     # The doublet strength is the surface potential U a cos(theta) / 2 (error O(h^2): 8e-4 of U a / 2).

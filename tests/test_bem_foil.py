@@ -71,7 +71,7 @@ def test_pressure_and_wake_circulation_lift_agree(default_foil_results):
     assert np.allclose(result.force, result.panel_forces.sum(axis=0), rtol=0, atol=sums * force_terms)
     other = np.array([0.1, 0.2, -0.3])
     shift = np.cross(result.problem.moment_reference - other, result.force)
-    arms = np.abs(result.body.centres - other).max()
+    arms = np.abs(result.body.centers - other).max()
     assert np.allclose(result.moment_about(other), result.moment + shift, rtol=0, atol=sums * force_terms * arms)
     assert result.dynamic_pressure == pytest.approx(result.problem.dynamic_pressure * result.pressure_coefficient)
 

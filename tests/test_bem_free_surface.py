@@ -108,8 +108,8 @@ def test_kelvin_transverse_waves_behind_the_foil_and_none_ahead():
     grid = FreeSurfaceGrid(x_edges, np.linspace(-0.6 * span, 1.6 * span, 17))
     result = FlowSolver(base.replaced(free_surface=FreeSurfaceModel.NEUMANN_KELVIN, free_surface_grid=grid)).solve()
     elevation = result.free_surface_grid_values(result.free_surface_elevation)
-    row = elevation[np.argmin(np.abs(grid.y_centres - 0.5 * span))]
-    x = grid.x_centres
+    row = elevation[np.argmin(np.abs(grid.y_centers - 0.5 * span))]
+    x = grid.x_centers
     behind = (x > trailing + 0.5 * wavelength) & (x < x[-1] - 0.25 * wavelength)
     values, positions = row[behind], x[behind]
     crossing = np.flatnonzero(np.sign(values[:-1]) != np.sign(values[1:]))

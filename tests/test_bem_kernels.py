@@ -97,8 +97,8 @@ def test_doublet_is_the_solid_angle_with_principal_value_zero_in_plane():
     """
     mesh = _tilted_quad()
     geometry = PanelGeometry.from_mesh(mesh)
-    centre, normal = mesh.centres[0], mesh.normals[0]
-    points = np.array([centre + 1e-9 * normal, centre - 1e-9 * normal, centre, centre + 3.0 * geometry.first_axes[0]])
+    center, normal = mesh.centers[0], mesh.normals[0]
+    points = np.array([center + 1e-9 * normal, center - 1e-9 * normal, center, center + 3.0 * geometry.first_axes[0]])
     _, doublet = reference.potential_influence(points, geometry, far_field_factor=0.0)
     assert doublet[0, 0] == pytest.approx(2 * np.pi, rel=1e-6)
     assert doublet[1, 0] == pytest.approx(-2 * np.pi, rel=1e-6)
@@ -112,7 +112,7 @@ def test_velocity_kernels_are_gradients_of_the_potential_kernels():
     mesh = foil_panel_mesh(load_case(), chordwise_panels=12, spanwise_panels=3)
     geometry = PanelGeometry.from_mesh(mesh)
     rng = np.random.default_rng(3)
-    points = mesh.centres[::5] + np.array([0.05, 0.2, 0.3])
+    points = mesh.centers[::5] + np.array([0.05, 0.2, 0.3])
     directions = rng.normal(size=points.shape)
     directions /= np.linalg.norm(directions, axis=1, keepdims=True)
     for factor in (0.0, 2.0):  # exact and multipole far field
@@ -139,10 +139,10 @@ def test_multipole_far_field_accuracy_at_three_diameters():
         single = geometry.subset(np.array([j]))
         direction = rng.normal(size=3)
         direction /= np.linalg.norm(direction)
-        point = geometry.centres[j] + 3.01 * geometry.diameters[j] * direction
+        point = geometry.centers[j] + 3.01 * geometry.diameters[j] * direction
         exact = reference.potential_influence(point[None], single, far_field_factor=0.0)
         approx = reference.potential_influence(point[None], single, far_field_factor=3.0)
-        distance = np.linalg.norm(point - geometry.centres[j])
+        distance = np.linalg.norm(point - geometry.centers[j])
         worst_source = max(worst_source, abs(approx[0][0, 0] - exact[0][0, 0]) / abs(exact[0][0, 0]))
         worst_doublet = max(worst_doublet, abs(approx[1][0, 0] - exact[1][0, 0]) / (geometry.areas[j] / distance**2))
     assert worst_source < 5e-4
@@ -158,9 +158,9 @@ def test_numba_kernels_equal_the_numpy_reference():
     mesh = foil_panel_mesh(case, condition, chordwise_panels=16, spanwise_panels=4)
     geometry = PanelGeometry.from_mesh(mesh)
     grid = free_surface_grid(case, condition, mesh, warn=False)
-    points = np.vstack([mesh.centres, grid.mesh.centres[::37]])
+    points = np.vstack([mesh.centers, grid.mesh.centers[::37]])
     axes = np.zeros_like(points)
-    axes[len(mesh.centres) :, 0] = 1.0
+    axes[len(mesh.centers) :, 0] = 1.0
     weights = np.random.default_rng(0).normal(size=mesh.n_panels)
     directions = np.tile([0.0, 0.6, 0.8], (len(points), 1))
     lifted = points + np.array([0.0, 0.0, 0.05])
@@ -213,7 +213,7 @@ def test_kernels_write_into_blocks_of_a_larger_matrix():
     mesh = foil_panel_mesh(case, condition, chordwise_panels=16, spanwise_panels=4)
     geometry = PanelGeometry.from_mesh(mesh)
     grid = free_surface_grid(case, condition, mesh, warn=False)
-    points = np.vstack([mesh.centres, grid.mesh.centres[::29]])
+    points = np.vstack([mesh.centers, grid.mesh.centers[::29]])
     directions = np.tile([0.0, 0.0, 1.0], (len(points), 1))
     lifted = points + np.array([0.0, 0.0, 0.01])
     m, n = len(points), mesh.n_panels
@@ -246,7 +246,7 @@ def test_fused_free_surface_rows_equal_the_reference_composition():
         geometry = PanelGeometry.from_mesh(mesh)
         surface = FreeSurfaceSettings(streamwise_panels=24, spanwise_panels=6)
         grid = free_surface_grid(case, condition, mesh, settings=surface, warn=False)
-        points = grid.mesh.centres
+        points = grid.mesh.centers
         axes = np.tile([1.0, 0.0, 0.0], (len(points), 1))
         up = np.tile([0.0, 0.0, 1.0], (len(points), 1))
         weights = np.random.default_rng(2).normal(size=mesh.n_panels)
@@ -286,7 +286,7 @@ def test_upstream_difference_is_second_order_and_upwind():
     grid = free_surface_grid(load_case(), None)
     operator = grid.upstream_second_derivative().toarray()
     nx, ny = grid.shape
-    x = np.tile(grid.x_centres, ny)
+    x = np.tile(grid.x_centers, ny)
     cubic = 0.3 * x**3 - x**2 + 2.0 * x + 1.0
     interior = np.tile(np.arange(nx) >= 3, ny)
     square_terms, cubic_terms = np.abs(operator) @ x**2, np.abs(operator) @ np.abs(cubic)
@@ -308,7 +308,7 @@ def test_surface_gradient_is_exact_for_linear_fields_on_the_foil():
     With the known normal derivative supplied (as the solver does with the source strength), the
     three-point arc-length differences reproduce a linear field on every side panel, the nose included,
     to round-off, that of differences of the potential over the smallest spacing of the panel
-    centres, 16 eps |phi| / spacing (3.5e-12; measured 2e-14); without it the nose panels err by the
+    centers, 16 eps |phi| / spacing (3.5e-12; measured 2e-14); without it the nose panels err by the
     lean of the difference direction.
     """
     mesh = foil_panel_mesh(load_case(), chordwise_panels=40, spanwise_panels=6)
@@ -317,13 +317,13 @@ def test_surface_gradient_is_exact_for_linear_fields_on_the_foil():
     normals = mesh.normals
     tangential = field - (normals @ field)[:, None] * normals
     side = np.arange(40 * 6)
-    corrected = gradient(mesh.centres @ field, normals @ field)
+    corrected = gradient(mesh.centers @ field, normals @ field)
     from scipy.spatial import cKDTree
 
-    spacing = cKDTree(mesh.centres).query(mesh.centres, k=2)[0][:, 1].min()
-    round_off = 16 * EPS * np.abs(mesh.centres @ field).max() / spacing
+    spacing = cKDTree(mesh.centers).query(mesh.centers, k=2)[0][:, 1].min()
+    round_off = 16 * EPS * np.abs(mesh.centers @ field).max() / spacing
     assert np.max(np.linalg.norm(corrected[side] - tangential[side], axis=1)) < round_off
-    uncorrected = gradient(mesh.centres @ field)
+    uncorrected = gradient(mesh.centers @ field)
     assert np.max(np.linalg.norm(uncorrected[side] - tangential[side], axis=1)) > 1e-3
 
 
@@ -334,5 +334,5 @@ def test_sphere_gauss_identity_holds_after_the_diagonal_correction():
     leak that the Gauss-identity diagonal of the solver removes.
     """
     mesh = sphere_mesh(1.0, 8)
-    _, doublet = reference.potential_influence(mesh.centres, PanelGeometry.from_mesh(mesh), far_field_factor=0.0)
+    _, doublet = reference.potential_influence(mesh.centers, PanelGeometry.from_mesh(mesh), far_field_factor=0.0)
     assert np.allclose(doublet.sum(axis=1), -2 * np.pi, rtol=0.02)

@@ -1,6 +1,6 @@
 """Re-solves after a deformation (an FSI iteration) against fresh solves of the same deformed mesh.
 
-Reference: a cold solve (assembly + LU factorisation + exact Newton pressure-Kutta) of the deformed
+Reference: a cold solve (assembly + LU factorization + exact Newton pressure-Kutta) of the deformed
 mesh. An iterative path must be checked against the direct one (they may differ near singularity); here the re-solve
 (stale-LU preconditioned GMRES, stale Kutta sensitivities) must agree to the solver tolerances.
 """
@@ -39,10 +39,10 @@ def test_resolve_after_deformation_equals_a_fresh_solve(neumann_kelvin_problem, 
     problem = neumann_kelvin_problem
     solver = FlowSolver(problem)
     first = solver.solve()
-    assert first.info.factorised
+    assert first.info.factorized
     vertices = bent_and_twisted_vertices(problem, tip_fraction, twist_deg)
     again = solver.solve(vertices)
-    assert not again.info.factorised and again.info.gmres_iterations > 0
+    assert not again.info.factorized and again.info.gmres_iterations > 0
     fresh = FlowSolver(problem.deformed(vertices)).solve()
     iterations = 10 * problem.settings.kutta_tolerance
     assert again.cl == pytest.approx(fresh.cl, rel=iterations)
@@ -51,7 +51,7 @@ def test_resolve_after_deformation_equals_a_fresh_solve(neumann_kelvin_problem, 
     assert np.max(np.abs(again.dynamic_pressure - fresh.dynamic_pressure)) < iterations * scale
     assert np.max(np.abs(again.trailing_edge_pressure_jump)) < problem.settings.kutta_tolerance
     # the same deformation of the same mesh: the same geometry, to a few roundings
-    assert np.allclose(again.body.centres, fresh.body.centres, rtol=0, atol=4 * EPS * np.abs(fresh.body.centres).max())
+    assert np.allclose(again.body.centers, fresh.body.centers, rtol=0, atol=4 * EPS * np.abs(fresh.body.centers).max())
     # Results are immutable records.
     with pytest.raises(ValueError):
         again.dynamic_pressure[0] = 0.0
@@ -79,7 +79,7 @@ def test_successive_resolves_equal_fresh_solves(neumann_kelvin_problem, model, k
     for tip_fraction, twist_deg in ((0.02, 0.5), (0.025, 0.8)):
         vertices = bent_and_twisted_vertices(problem, tip_fraction, twist_deg)
         again = solver.solve(vertices)
-        assert not again.info.factorised
+        assert not again.info.factorized
         fresh = FlowSolver(problem.deformed(vertices)).solve()
         iterations = 10 * problem.settings.kutta_tolerance
         assert again.cl == pytest.approx(fresh.cl, rel=iterations)
@@ -110,14 +110,14 @@ def test_numpy_backend_resolves_like_numba():
         solver.solve()
         results.append(solver.solve(bent_and_twisted_vertices(problem, 0.03, 1.0)))
     fast, slow = results
-    assert not slow.info.factorised
+    assert not slow.info.factorized
     assert slow.cl == pytest.approx(fast.cl, rel=1e-9)
     assert np.allclose(
         slow.dynamic_pressure, fast.dynamic_pressure, rtol=0, atol=1e-9 * np.max(np.abs(fast.dynamic_pressure))
     )
 
 
-def test_resolve_refactorises_when_gmres_is_not_allowed_to_converge(neumann_kelvin_problem):
+def test_resolve_refactorizes_when_gmres_is_not_allowed_to_converge(neumann_kelvin_problem):
     problem = neumann_kelvin_problem.replaced(
         settings=dataclasses.replace(neumann_kelvin_problem.settings, gmres_max_iterations=1, gmres_tolerance=1e-14)
     )
@@ -125,8 +125,8 @@ def test_resolve_refactorises_when_gmres_is_not_allowed_to_converge(neumann_kelv
     solver.solve()
     vertices = bent_and_twisted_vertices(problem, 0.03, 1.0)
     again = solver.solve(vertices)
-    assert again.info.factorised
-    # both solve directly with a factorisation of the same matrix: they differ by the round-off of the
+    assert again.info.factorized
+    # both solve directly with a factorization of the same matrix: they differ by the round-off of the
     # LU (multithreaded BLAS: cond eps, cond of order 1e4) carried through the Kutta iterations
     assert again.cl == pytest.approx(FlowSolver(problem.deformed(vertices)).solve().cl, rel=1e-9)
 

@@ -91,10 +91,10 @@ def test_nose_up_rotation_is_positive_twist() -> None:
     least-squares solution; 64 eps of a radian)."""
     points = np.array([[0.0, 0.0, 0.0], [0.25, 0.0, 0.0], [0.1, 0.0, 0.02], [0.1, 0.0, -0.02]])
     angle = np.radians(2.0)
-    centre = np.array([0.125, 0.0, 0.0])
-    moved = centre + Rotation.from_rotvec([0.0, angle, 0.0]).apply(points - centre)
+    center = np.array([0.125, 0.0, 0.0])
+    moved = center + Rotation.from_rotvec([0.0, angle, 0.0]).apply(points - center)
     assert moved[0, 2] > 0.0  # the leading edge went up
-    motion = fit_section_motion(points, moved - points, centre, weights=np.ones(4))
+    motion = fit_section_motion(points, moved - points, center, weights=np.ones(4))
     assert motion.twist == pytest.approx(math.sin(angle), abs=64 * EPS)
 
 

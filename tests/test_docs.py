@@ -54,6 +54,25 @@ def test_no_tracked_file_points_outside_the_repository() -> None:
     assert not offending, "\n".join(offending)
 
 
+# One spelling (American, as the JSON keys shear_center_m and the time key factorize have it). Spelled in
+# pieces so that this file does not match itself. The flow record's older keys stay for the output
+# contract (docs/cli.md): they are the only allowed uses.
+BRITISH_SPELLINGS = re.compile("cent" + "re|factor" + "is(e|ed|es|ing|ation)", re.IGNORECASE)
+KEPT_KEYS = re.compile('"(time_s\\.)?factor' + 'isation"|"factor' + 'ised"|"resolve_factor' + 'ised"')
+
+
+def test_one_spelling_of_center_and_factorize() -> None:
+    """Code and documents say center and factorize; only the flow record's contract keys keep the older spelling."""
+    offending = []
+    for path in _tracked_files():
+        if not path.is_file() or path.suffix not in (".py", ".md", ".toml"):
+            continue
+        for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
+            if BRITISH_SPELLINGS.search(KEPT_KEYS.sub("", line)):
+                offending.append(f"{path.relative_to(ROOT)}:{number}: {line.strip()}")
+    assert not offending, "\n".join(offending)
+
+
 def test_the_contributor_guide_is_contributing_md() -> None:
     names = {path.name for path in _tracked_files()}
     assert "CONTRIBUTING.md" in names

@@ -49,7 +49,7 @@ def check_section_box_beam(results: dict) -> None:
     within 0.1 % (the in-plane Poisson deformation of bending is quadratic, so the elements are stiff
     by O(h^2): measured 9e-5 and 4e-5); GJ above Bredt-Batho and within 2 % of it (the closed form
     omits the corners and the wall's own torsion, terms of order t/b = 0.02: measured 1.4 %); the shear
-    centre at the box's centre by symmetry, to the solve's round-off.
+    center at the box's center by symmetry, to the solve's round-off.
 
     Composite box: the classical stiffness within 2 % of the thin-walled closed form, the tolerance of
     tests/test_section_closed_forms.py for the same neglected terms (measured: GJ 1.3 %, K45 0.5 %,
@@ -117,7 +117,7 @@ def check_tip_force_3d(results: dict) -> None:
 
 
 def check_sphere_panel_method(results: dict) -> None:
-    """Recomputed here from the panel centres: |Cp - (1 - 9/4 sin^2 theta)| < 0.01, the tolerance of
+    """Recomputed here from the panel centers: |Cp - (1 - 9/4 sin^2 theta)| < 0.01, the tolerance of
     tests/test_bem_closed_forms.py (second-order error; measured 0.0039); the surface velocity within
     0.004 U of 3/2 of the stream's tangential part (that Cp tolerance over d(V^2)/dV = 3 U at the peak
     speed, rounded up; measured 0.0016 U); the added mass within 0.5 % of rho V / 2 (second order:
@@ -125,7 +125,7 @@ def check_sphere_panel_method(results: dict) -> None:
     symmetric mesh cancels them; tests/test_bem_closed_forms.py).
     """
     mesh, result, speed = results["mesh"], results["result"], results["speed"]
-    radial = mesh.centres / np.linalg.norm(mesh.centres, axis=1, keepdims=True)
+    radial = mesh.centers / np.linalg.norm(mesh.centers, axis=1, keepdims=True)
     sin_theta = np.sqrt(1.0 - radial[:, 0] ** 2)
     assert np.abs(result.pressure_coefficient - (1.0 - 2.25 * sin_theta**2)).max() < 0.01
     stream = np.array([speed, 0.0, 0.0])

@@ -70,8 +70,8 @@ def test_mesh_groups_and_volume(case, mesh):
     assert contour[:, 0].min() == pytest.approx(0.0, abs=4 * EPS * case.foil.chord)
     assert contour[:, 0].max() == pytest.approx(case.foil.chord, rel=4 * EPS)
     # Prismatic foil: the volume is the area of the contour polygon times the span (exact) ...
-    centre = contour.mean(axis=0)
-    ordered = contour[np.argsort(np.arctan2(contour[:, 2] - centre[2], contour[:, 0] - centre[0]))]
+    center = contour.mean(axis=0)
+    ordered = contour[np.argsort(np.arctan2(contour[:, 2] - center[2], contour[:, 0] - center[0]))]
     x, z = ordered[:, 0], ordered[:, 2]
     polygon_area = 0.5 * abs(np.sum(x * np.roll(z, -1) - np.roll(x, -1) * z))
     assert mesh.volume == pytest.approx(polygon_area * case.foil.span, rel=len(mesh.tetrahedra) * EPS)  # a sum

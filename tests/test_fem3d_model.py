@@ -6,10 +6,10 @@ References
   it bends up; with the same fibres on both skins (planform rule, CAS) a +30 deg lay-up twists it the
   other way (bend-twist, not extension-twist, coupling).
 - Conditioning: a foam 1000x stiffer or softer than Airex must still solve to round-off
-  (normwise backward error, a small multiple of eps for a backward-stable factorisation: 64 eps;
+  (normwise backward error, a small multiple of eps for a backward-stable factorization: 64 eps;
   measured 0.5 eps at most), and PARDISO and SuperLU, whose round-off differs (PARDISO's also with
   the thread count), agree to 100 cond(K) eps with cond(K) the 1-norm condition of the
-  Jacobi-scaled system, estimated from the model's own factorisation (`round_off.factored_condition`:
+  Jacobi-scaled system, estimated from the model's own factorization (`round_off.factored_condition`:
   5e8 for Airex, 8e9 and 7e7 for the stiff and the soft foam; tolerances 1e-5, 2e-4 and 2e-6,
   measured differences 2e-10, 5e-9 and 9e-11). The solution must follow the two physical limits:
   foam-dominated, w proportional to 1 / (E_foam I + EI_skin) (Euler-Bernoulli, I of the solid NACA
@@ -102,7 +102,7 @@ def test_foam_1000x_stiffer_or_softer_solves_to_round_off(case, mesh, model, fac
         response = m.solve(m.load_vector(TIP_FORCE))
         assert response.backward_error < 64 * EPS
         results.append(response.displacement)
-    # forward error <= condition number x backward error: the two factorisations agree to 100 cond eps
+    # forward error <= condition number x backward error: the two factorizations agree to 100 cond eps
     tolerance = 100 * EPS * factored_condition(m.reduced_stiffness, m.factorization.solve)
     assert np.abs(results[0] - results[1]).max() <= tolerance * np.abs(results[1]).max()
     airex = _station(model, TIP_FORCE).vertical_displacement

@@ -18,7 +18,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from beam1d.settings import BeamClamp
-from bem.settings import FactorisationPrecision, FreeSurfaceModel, KernelBackend, KuttaCondition
+from bem.settings import FactorizationPrecision, FreeSurfaceModel, KernelBackend, KuttaCondition
 from coupling.settings import RbfKernelKind, Relaxation
 from fem3d.settings import Fem3dMeshSizes, MeshLevel, RootClamp, SkinModel, SolidElement
 from foilfsi.setup import CaseSetup, dump_setup, load_setup, parse_setup
@@ -221,7 +221,7 @@ def setups(draw: st.DrawFn) -> CaseSetup:
             free_surface=st.sampled_from(list(FreeSurfaceModel)),
             kutta=st.sampled_from(list(KuttaCondition)),
             kernels=st.sampled_from(list(KernelBackend)),
-            precision=st.sampled_from(list(FactorisationPrecision)),
+            precision=st.sampled_from(list(FactorizationPrecision)),
             gmres_tolerance=_floats(1e-14, 0.1),
         ),
         free_surface=_replaced(setup.free_surface, draw, width_spans=_floats(1.0, 100.0)),

@@ -186,7 +186,7 @@ def test_the_default_case_fits_every_command() -> None:
 
 def test_section_mesh_estimate_matches_the_mesher() -> None:
     """Stations and skin elements are exact; the core count is within 15 % (measured -12 % to +7 % over
-    chords of 0.25 to 2 m and refinement factors 0.25 to 2, beam1d.section.meshing)."""
+    chords of 0.25 to 2 m and refinement factors 0.25 to 2, beam1d.section.mesher)."""
     from beam1d.section import estimate_section_mesh, mesh_section, section_from_case
 
     case = load_case()
@@ -270,7 +270,7 @@ def test_check_fits_applies_the_element_limit_whatever_the_memory() -> None:
 
 @pytest.mark.parametrize("json_output", [[], ["--json"]])
 def test_zero_densities_are_refused(tmp_path, capsys, json_output: list[str]) -> None:
-    """All densities 0 crashed ``section`` (TypeError) and gave ``section --json`` a null mass centre."""
+    """All densities 0 crashed ``section`` (TypeError) and gave ``section --json`` a null mass center."""
     massless = {f"materials.{name}.density_kg_m3": 0.0 for name in ("taffeta", "ud-glass", "airex")}
     path = case_file(tmp_path, massless, name="massless.toml")
     error = one_line_error(capsys, main(["section", "--case", str(path), *json_output]), "density_kg_m3")

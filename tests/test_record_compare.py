@@ -35,11 +35,11 @@ def test_entities(compare_file) -> None:
     expected = {
         "/structure/tip-force-100-at-0.25/3d/skin",
         "/structure/tip-force-100-at-0.25/1d/surface",
-        "/structure/tip-force-100-at-0.25/1d/centreline",
+        "/structure/tip-force-100-at-0.25/1d/centerline",
         "/structure/reference/spanwise/twist_deg/3d",
         "/fsi/3d/structure/skin",
         "/fsi/1d/structure/surface",
-        "/fsi/1d/structure/centreline",
+        "/fsi/1d/structure/centerline",
         "/fsi/3d/flow/pressure",
         "/fsi/3d/flow/free_surface",
         "/fsi/spanwise/twist_deg/1d",

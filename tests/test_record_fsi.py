@@ -108,8 +108,8 @@ def fsi_recording(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, FsiRe
     )
     fields = ModelFields(
         surface=SurfaceState(vertices, recording.triangulated(quads), displacement),
-        centreline=np.column_stack([np.full(9, 0.11), np.linspace(0, 1.375, 9), np.zeros(9)]),
-        centreline_displacement=np.zeros((9, 3)),
+        centerline=np.column_stack([np.full(9, 0.11), np.linspace(0, 1.375, 9), np.zeros(9)]),
+        centerline_displacement=np.zeros((9, 3)),
         pressure=FaceField(vertices + displacement, quads, pressure),
         free_surface=FaceField(fs_vertices, np.array([[0, 1, 2, 3]]), np.array([0.002])),
     )

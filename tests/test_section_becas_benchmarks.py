@@ -1,4 +1,4 @@
-"""BECAS/VABS validation cases S1, S3 (0, 22.5, 90 deg) and C2 (half tube, shear and tension centres).
+"""BECAS/VABS validation cases S1, S3 (0, 22.5, 90 deg) and C2 (half tube, shear and tension centers).
 
 References
 ----------
@@ -13,11 +13,11 @@ constant of this mesh is 0.86 % above the exact Saint-Venant value), so the test
 Frames: the references are in the BECAS frame (section in X, Y; beam axis Z) and order
 [F_X, F_Y, F_Z, M_X, M_Y, M_Z]. Our frame maps as X = our z, Y = our x, Z = our y (right-handed), so the
 meshes are built in (X, Y) and handed to the solver as our (x, z) = (Y, X), and the stiffness is compared
-after `becas_stiffness_order` (our index k is BECAS index [2, 1, 0, 5, 4, 3][k]). A BECAS shear centre
+after `becas_stiffness_order` (our index k is BECAS index [2, 1, 0, 5, 4, 3][k]). A BECAS shear center
 (X, Y) is our (z, x).
 
 Tolerance: 0.1 %; the references carry four significant digits (rounding <= 0.013 %). Terms and
-centres that vanish by symmetry are round-off of the warping solve: `round_off.warping_solve_tolerance`,
+centers that vanish by symmetry are round-off of the warping solve: `round_off.warping_solve_tolerance`,
 100 cond eps of the section's warping system (4e-11 for the square, 3e-7 for the thin half tube;
 measured at most 0.1 eps); the area is a sum over the n elements (n eps).
 """
@@ -74,7 +74,7 @@ def _s3_stiffness(theta_deg: float) -> np.ndarray:
 
 
 def test_becas_s1_isotropic_square() -> None:
-    """S1: K11 = K22 = 0.34899, K33 = 1.0, K44 = K55 = 8.3384e-4, K66 = 5.9084e-4; centres at 0."""
+    """S1: K11 = K22 = 0.34899, K33 = 1.0, K44 = K55 = 8.3384e-4, K66 = 5.9084e-4; centers at 0."""
     mesh = _mesh_from_becas_grid(_square_grid(), global_stiffness(ISOTROPIC, np.eye(3)))
     stiffness, properties = _becas_stiffness(mesh)
     reference = [3.4899e-1, 3.4899e-1, 1.0, 8.3384e-4, 8.3384e-4, 5.9084e-4]
@@ -109,8 +109,8 @@ def test_becas_s3_orthotropic_square(theta_deg: float, diagonal: list[float], k1
         assert abs(stiffness[3, 5]) < round_off * stiffness[3, 3]
 
 
-def test_becas_c2_half_tube_with_shear_and_tension_centres() -> None:
-    """C2: diagonal, K35, K26 and the centres (sc X = -0.1206 vs thin-wall -4r/pi; tc X = -0.06051)."""
+def test_becas_c2_half_tube_with_shear_and_tension_centers() -> None:
+    """C2: diagonal, K35, K26 and the centers (sc X = -0.1206 vs thin-wall -4r/pi; tc X = -0.06051)."""
     radii, angles = np.linspace(0.09, 0.1, 4), np.linspace(np.pi / 2, 3 * np.pi / 2, 60)
     angle, r = np.meshgrid(angles, radii, indexing="ij")
     grid = np.stack([r * np.cos(angle), r * np.sin(angle)], axis=-1)
@@ -130,10 +130,10 @@ def test_becas_c2_half_tube_with_shear_and_tension_centres() -> None:
 
 
 def test_shear_center_formulas_of_section_properties_match_a_direct_load_check() -> None:
-    """The C2 shear centre from `SectionProperties` is where a transverse force causes no twist.
+    """The C2 shear center from `SectionProperties` is where a transverse force causes no twist.
 
     Independent of the formula in properties.py: apply a unit vertical force F3 at the computed shear
-    centre through the compliance about the origin (force plus the moment r x F) and read kappa1: zero to
+    center through the compliance about the origin (force plus the moment r x F) and read kappa1: zero to
     the round-off of the solve (measured 0).
     """
     radii, angles = np.linspace(0.09, 0.1, 4), np.linspace(np.pi / 2, 3 * np.pi / 2, 60)
@@ -148,7 +148,7 @@ def test_shear_center_formulas_of_section_properties_match_a_direct_load_check()
         resultants = np.array([force[1], force[0], force[2], moment[1], moment[0], moment[2]])  # [y, x, z] order
         strains = properties.compliance @ resultants
         assert abs(strains[3]) < round_off * np.abs(strains).max()
-    # and an axial force at the tension centre causes no bending curvature
+    # and an axial force at the tension center causes no bending curvature
     x, z = properties.tension_center
     moment = np.cross([x, 0.0, z], [0.0, 1.0, 0.0])
     strains = properties.compliance @ np.array([1.0, 0.0, 0.0, moment[1], moment[0], moment[2]])

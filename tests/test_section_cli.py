@@ -56,7 +56,7 @@ def test_section_json_holds_the_contract_keys_and_a_consistent_matrix(capsys, tm
 
 
 def test_section_applies_the_case_k45_scale(capsys, tmp_path) -> None:
-    """K45 scaled, K44 kept: to the round-off of the 6x6 transforms to the shear centre and back (a few
+    """K45 scaled, K44 kept: to the round-off of the 6x6 transforms to the shear center and back (a few
     tens of products, 64 eps; measured 1 eps)."""
     report = _run_json(["section", "--json", "--case", str(_case_with_k45_scale(tmp_path, 0.74))], capsys)
     assert report["k45_scale"] == 0.74
@@ -71,11 +71,11 @@ def test_section_text_output_names_the_twist_direction(capsys) -> None:
 
 @pytest.mark.parametrize("command", [["section", "--convergence"], ["convergence", "section"]])
 def test_convergence_study_writes_json_and_png(command: list[str], capsys, tmp_path, headless_viewer) -> None:
-    """Four levels, every K term and the shear centre per level, observed order and GCI, plot and JSON.
+    """Four levels, every K term and the shear center per level, observed order and GCI, plot and JSON.
 
     A coarser base mesh (4 mm skin elements, levels 16 ... 2 mm) keeps the test short; the default
     levels run in the benchmark. Discretisation: the second finest level lies within 0.2 % of the
-    finest (measured at most 0.028 %, the shear centre; the changes fall about 4 times per halving of
+    finest (measured at most 0.028 %, the shear center; the changes fall about 4 times per halving of
     the elements, as h^2).
     """
     case = case_file(tmp_path, {"mesh.section.skin_element_size_m": 4.0e-3}, name="edited.toml")
@@ -108,7 +108,7 @@ def test_convergence_study_writes_json_and_png(command: list[str], capsys, tmp_p
             "K11": "/convergence/difference/stiffness_diagonal/K11",
             "K44": "/convergence/difference/stiffness_diagonal/K44",
             "K45": "/convergence/difference/coupling_terms/K45",
-            "shear_center_x_m": "/convergence/difference/centres/shear_center_x_m",
+            "shear_center_x_m": "/convergence/difference/centers/shear_center_x_m",
         },
         "skin element size (µm)",
     )

@@ -1,4 +1,4 @@
-"""Sections meshed by `beam1d.section.meshing` against exact and thin-walled closed forms.
+"""Sections meshed by `beam1d.section.mesher` against exact and thin-walled closed forms.
 
 References
 ----------
@@ -13,7 +13,7 @@ shear stiffness G A / 2 from the thin-wall shear flow q = V sin(theta) / (pi r).
 Thin-walled single cell (`beam1d.section.thin_walled`; Berdichevsky, Armanios & Badir 1992): a box with
 the same contour-convention ply angle on every wall (CUS), EA, GJ and extension-twist K14.
 
-Round-off: quantities that vanish by the symmetry of the mesh (centres, couplings) or that the element
+Round-off: quantities that vanish by the symmetry of the mesh (centers, couplings) or that the element
 integrates exactly (EA of a rectangle) are checked to `round_off.warping_solve_tolerance`, 100 times
 the condition of the section's warping system times eps (1e-9 for the solid sections, 1e-4 for the
 thin walls, whose aspect ratios make the system ill-conditioned; measured 1e-16 to 3e-13); the mass
@@ -72,7 +72,7 @@ def test_chen_2010_aluminium_tube_against_exact_ea_ei_gj() -> None:
     assert stiffness[1, 1] == pytest.approx(4.682e9, rel=5e-3)
     assert stiffness[2, 2] == pytest.approx(4.682e9, rel=5e-3)
     assert properties.mass_per_length == pytest.approx(703.7, rel=5e-3)
-    # zero by the symmetry of the mesh: round-off of the solve (centres) and of the sums (mass centre)
+    # zero by the symmetry of the mesh: round-off of the solve (centers) and of the sums (mass center)
     round_off = warping_solve_tolerance(mesh) * outer
     np.testing.assert_allclose(properties.shear_center, 0.0, atol=round_off)
     np.testing.assert_allclose(properties.tension_center, 0.0, atol=round_off)
@@ -83,7 +83,7 @@ def test_chen_2010_aluminium_tube_against_exact_ea_ei_gj() -> None:
 def test_timoshenko_goodier_rectangle_torsion_constant(quadrilaterals: bool, tolerance: float) -> None:
     """Solid 0.1 x 0.05 rectangle: GJ within 0.25 % of the series with quadrilaterals (bilinear elements
     overestimate J by O(h^2): 0.35 % at h = b/10, 0.08 % at h = b/20, the mesh used) and 0.5 % with
-    linear triangles (0.18 % measured); EA, EI exact; centres at the centre."""
+    linear triangles (0.18 % measured); EA, EI exact; centers at the center."""
     a, b = 0.1, 0.05
     material = isotropic_material("steel-like", 2.0e11, 0.3, 7800.0)
     center = np.array([0.03, -0.01])
@@ -92,8 +92,8 @@ def test_timoshenko_goodier_rectangle_torsion_constant(quadrilaterals: bool, tol
         SectionMeshSettings(skin_element_size=b / 20, core_element_size=b / 20, core_quadrilaterals=quadrilaterals),
     )
     properties = analyze_mesh(mesh)
-    round_off = warping_solve_tolerance(mesh)  # EA and the tension centre: exact up to the solve
-    sums = mesh.n_elements * EPS  # mass, mass centre and mass moments: sums over the elements
+    round_off = warping_solve_tolerance(mesh)  # EA and the tension center: exact up to the solve
+    sums = mesh.n_elements * EPS  # mass, mass center and mass moments: sums over the elements
     n = np.arange(1, 400, 2)
     torsion_constant = a * b**3 / 3 * (1 - 192 / np.pi**5 * (b / a) * np.sum(np.tanh(n * np.pi * a / (2 * b)) / n**5))
     stiffness = properties.stiffness_about(properties.shear_center)
@@ -106,7 +106,7 @@ def test_timoshenko_goodier_rectangle_torsion_constant(quadrilaterals: bool, tol
     np.testing.assert_allclose(properties.tension_center, center, rtol=0, atol=round_off * a)
     np.testing.assert_allclose(properties.mass_center, center, rtol=0, atol=sums * a)
     assert properties.mass_per_length == pytest.approx(7800.0 * a * b, rel=sums)
-    # mass moments about the mass centre: rho b a^3 / 12 about the vertical axis, rho a b^3 / 12 about x
+    # mass moments about the mass center: rho b a^3 / 12 about the vertical axis, rho a b^3 / 12 about x
     moments = [7800 * a * b**3 / 12, 7800 * b * a**3 / 12, 0.0]
     np.testing.assert_allclose(properties.mass_moments, moments, rtol=0, atol=sums * np.abs(moments).max())
 

@@ -6,7 +6,7 @@ V. Z. Vlasov, "Thin-walled elastic beams", 2nd ed. (1961), ch. V; the cantilever
 the warping held at the clamp twists by T / (G J) (L - tanh(mu L) / mu), mu = sqrt(G J / (E Gamma)), so
 far from the clamp the restraint is a rigid rotation -T / (G J mu) (also S. P. Timoshenko & J. M.
 Gere, "Theory of elastic stability" (1961) §5.2 for the same equation). For a doubly symmetric I
-section Gamma = t b^3 h^2 / 24 (flange width b, thickness t, flange centre distance h).
+section Gamma = t b^3 h^2 / 24 (flange width b, thickness t, flange center distance h).
 """
 
 from __future__ import annotations

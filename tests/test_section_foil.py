@@ -11,7 +11,7 @@ Frame and sign (docs/conventions.md, `beam1d.section.properties`): kappa1 > 0 is
 M2 > 0 bends the tip up, so upward bending twists the foil nose-up when S45 > 0; the seed paper reports
 nose-up twist for its -30 deg lay-up (wash-in), which is the sign chosen in `hydrofoil.laminates`.
 
-Round-off: the 6x6 transforms (to the shear centre and back, the K45 correction) take a few tens of
+Round-off: the 6x6 transforms (to the shear center and back, the K45 correction) take a few tens of
 products per term, 64 eps of the largest; a comparison of two analyses of the same mesh, or of mirrored
 ones, is to `round_off.warping_solve_tolerance`, 100 cond eps of the foil's warping system (8e-6: the
 0.1 mm skin sublayers and the foam core 1700 times softer than the skin make it ill-conditioned;
@@ -84,7 +84,7 @@ def test_default_foil_skin_alone_against_bredt_and_thin_walled_bend_twist(case) 
 def test_planform_to_contour_turns_bend_twist_into_extension_twist(case, default_properties) -> None:
     """The default foil in planform angles couples torsion with vertical bending (K45), not extension;
     the same lay-up with the angle reference switched to the contour frame couples extension with
-    torsion (K14) and loses K45. Coupling coefficients K_ij / sqrt(K_ii K_jj) about the shear centre:
+    torsion (K14) and loses K45. Coupling coefficients K_ij / sqrt(K_ii K_jj) about the shear center:
     planform c45 = -0.52, c14 ~ 4e-8; contour c14 = 0.51, c45 ~ 2e-6. The small ones are not exactly zero
     (the mesh is not exactly symmetric about the chord, and the solve's round-off bound is 8e-6): 1e-4
     lies far above them and far below a real coupling."""
@@ -100,7 +100,7 @@ def test_planform_to_contour_turns_bend_twist_into_extension_twist(case, default
 def test_default_lay_up_bends_up_and_twists_nose_up(case, default_properties, warping_round_off) -> None:
     """S45 > 0: an upward bending moment M2 > 0 gives a nose-up twist rate kappa1 > 0 (docs/conventions.md).
 
-    Also checked through a cantilever: a tip force F up through the shear centre gives a positive
+    Also checked through a cantilever: a tip force F up through the shear center gives a positive
     twist-to-deflection ratio phi / w = 1.5 (S45 / S55) / L, and mirroring the UD ply to +30 deg
     reverses the twist (exactly, up to the round-off of the mirrored solve).
     """
@@ -119,7 +119,7 @@ def test_default_lay_up_bends_up_and_twists_nose_up(case, default_properties, wa
 
 
 def test_default_case_mesh_convergence(case) -> None:
-    """EA, GJ, both EI, K45 and the shear centre change by less than 0.2 % between the two finest levels.
+    """EA, GJ, both EI, K45 and the shear center change by less than 0.2 % between the two finest levels.
 
     Levels: the case's mesh settings refined by 0.5, 1 and 2 (skin elements 2, 1, 0.5 mm; the benchmark
     `python -m benchmarks.section` runs the full study). Measured changes are below 1e-4.
@@ -147,7 +147,7 @@ def test_default_case_mesh_convergence(case) -> None:
 def test_default_case_mass_and_area_against_the_thin_wall_bookkeeping(case, default_properties) -> None:
     """Mass per length within 0.5 % of `hydrofoil.section_summary` (thin-wall skin area = perimeter x t,
     which counts the solid trailing-edge wedge twice: -0.28 % here), area within 0.01 % of the profile.
-    The mass centre lies on the chord line by symmetry, to the round-off of a sum over the n elements
+    The mass center lies on the chord line by symmetry, to the round-off of a sum over the n elements
     (n eps of the chord)."""
     summary = section_summary(case)
     assert default_properties.mass_per_length == pytest.approx(summary.mass_per_length, rel=5e-3)
@@ -170,7 +170,7 @@ def test_trailing_edge_wedge_rule_is_recorded(case) -> None:
 
 
 def test_bend_twist_correction_scales_k45_about_the_shear_center_only(default_properties) -> None:
-    """K45 (and K54) about the shear centre times k45_scale; all other terms there unchanged (to the
+    """K45 (and K54) about the shear center times k45_scale; all other terms there unchanged (to the
     round-off of the transforms, 64 eps of the largest term: measured 0.5 eps). With k45_scale = 1 the
     compliance is the inverse of the unchanged stiffness: 100 cond eps of the Jacobi-scaled 6x6."""
     center = default_properties.shear_center
@@ -184,7 +184,7 @@ def test_bend_twist_correction_scales_k45_about_the_shear_center_only(default_pr
     expected[4, 3] *= 0.74
     transforms = 64 * EPS * np.abs(original).max()
     np.testing.assert_allclose(new, expected, rtol=0, atol=transforms)
-    # the corrected properties keep the physical shear centre, so the beam reads the scaled matrix there
+    # the corrected properties keep the physical shear center, so the beam reads the scaled matrix there
     np.testing.assert_allclose(corrected.shear_center, center, rtol=0, atol=0)
     np.testing.assert_allclose(corrected.stiffness_about(corrected.shear_center), expected, rtol=0, atol=transforms)
     unchanged = bend_twist_corrected(default_properties, 1.0)

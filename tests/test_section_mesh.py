@@ -1,6 +1,6 @@
 """Meshing rules and frame invariance of the section analysis.
 
-Each test checks a rule of `beam1d.section.meshing` (module docstring) against geometry that is known
+Each test checks a rule of `beam1d.section.mesher` (module docstring) against geometry that is known
 exactly, or a property any correct section analysis must have (rigid-motion invariance).
 """
 
@@ -85,7 +85,7 @@ def test_core_conforms_to_the_skin_and_the_mesh_has_no_orphan_or_duplicate_nodes
     distance = np.min(np.linalg.norm(mesh.nodes[free_nodes][:, None] - profile.points[None], axis=2), axis=1)
     assert distance.max() < 2e-3
     kinds = {group.kind for group in mesh.groups}
-    assert kinds == {ElementKind.QUAD4, ElementKind.TRIANGLE3}
+    assert kinds == {ElementKind.QUAD4, ElementKind.TRI3}
 
 
 def test_hollow_section_without_core_keeps_the_skin_only() -> None:
@@ -104,11 +104,11 @@ def _rotated(points: np.ndarray, angle: float) -> np.ndarray:
 
 def test_rigid_motion_of_the_section_transforms_its_properties() -> None:
     """A skin-and-core box in the contour convention (anisotropic, couplings everywhere), translated and
-    rotated by 30 deg about +y: the shear, tension and mass centres move with it and the stiffness about
-    the shear centre rotates as a tensor (forces and moments in the (x, z) plane rotate, F1, M1 stay).
+    rotated by 30 deg about +y: the shear, tension and mass centers move with it and the stiffness about
+    the shear center rotates as a tensor (forces and moments in the (x, z) plane rotate, F1, M1 stay).
 
     The moved contour is meshed anew, with other core nodes, so the two analyses differ by their
-    discretisation error, not by round-off: centres within 2e-5 m (2.5e-4 of the 80 mm width; measured
+    discretisation error, not by round-off: centers within 2e-5 m (2.5e-4 of the 80 mm width; measured
     1.5e-7 m) and couplings within 1e-4 (measured 7e-6)."""
     laminate = Laminate((Ply(GRAPHITE, 0.5e-3, 25.0), Ply(GRAPHITE, 0.5e-3, -60.0)), "coupled")
     base = rectangle_contour(0.08, 0.04, center=(0.01, 0.0))
@@ -144,9 +144,7 @@ def test_hand_made_mesh_with_orphan_or_duplicate_nodes_is_refused() -> None:
     with pytest.raises(Exception, match="orphan"):
         analyze_mesh(SectionMesh(nodes, (quad,)))
     duplicate = np.vstack([nodes[:4], nodes[1:2]])
-    two = ElementGroup(
-        ElementKind.TRIANGLE3, np.array([[0, 4, 2], [0, 2, 3]]), global_stiffness(STEEL, np.eye(3)), 1.0, 0
-    )
+    two = ElementGroup(ElementKind.TRI3, np.array([[0, 4, 2], [0, 2, 3]]), global_stiffness(STEEL, np.eye(3)), 1.0, 0)
     with pytest.raises(Exception, match="duplicate"):
         analyze_mesh(SectionMesh(duplicate, (two,)))
 

@@ -174,11 +174,11 @@ def test_recovered_strains_and_ply_stresses_of_a_stretched_strip(shape: CellShap
     tip = tip[np.argsort(mesh.nodes[tip, 0])]
     load = shell_edge_load(mesh, np.column_stack([tip[:-1], tip[1:]]), (0.0, 1000.0, 0.0))
     assert np.isclose(load.reshape(-1, 6)[:, 1].sum(), 1000.0 * 0.1, rtol=4 * len(tip) * EPS, atol=0)
-    centre = root[np.argmin(np.abs(mesh.nodes[root, 0]))]
+    center = root[np.argmin(np.abs(mesh.nodes[root, 0]))]
     out_of_plane = (6 * np.arange(mesh.n_nodes)[:, None] + np.array([2, 3, 4])).ravel()
     # The root holds u_y and the drilling rotation (the exact field has none; the reactions then include
     # the drilling moments of the consistent edge load), and one node across.
-    fixed = np.concatenate([6 * root + 1, 6 * root + 5, [6 * centre], out_of_plane])
+    fixed = np.concatenate([6 * root + 1, 6 * root + 5, [6 * center], out_of_plane])
     u = solve_static(matrix, load, fixed)
     tolerance = solve_tolerance(matrix, fixed)
     strains = recover_strains(mesh, frames, u)

@@ -71,7 +71,7 @@ def test_navier_series_reddy_sinusoidal_values() -> None:
 def test_simply_supported_plate_navier_16x16_within_2_percent(
     shape: CellShape, angles: tuple[float, ...], angle_ply: bool
 ) -> None:
-    """Centre deflection of the SS plate (a/h = 100, 16 x 16) within 2 % of the Navier series.
+    """Center deflection of the SS plate (a/h = 100, 16 x 16) within 2 % of the Navier series.
 
     [0/90] has B11 = -B22 != 0 and [45/-45] has B16, B26 != 0: both check the membrane-bending coupling of
     the elements; [0/90/0] checks D alone.

@@ -27,7 +27,7 @@ from beam1d.section.mesh import (
     i_section_mesh,
     mesh_quality_errors,
 )
-from beam1d.section.meshing import CORE_AXES, SectionMeshEstimate, estimate_section_mesh, mesh_section
+from beam1d.section.mesher import CORE_AXES, SectionMeshEstimate, estimate_section_mesh, mesh_section
 from beam1d.section.model import Section, section_from_case, solid_section, uniform_skin
 from beam1d.section.properties import SectionProperties, reference_transformation
 from beam1d.section.sizes import SECTION_ELEMENT_LIMIT, estimate_end_compliance, estimate_section_analysis

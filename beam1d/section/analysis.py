@@ -9,7 +9,7 @@ import time
 import numpy as np
 
 from beam1d.section.end_effects import EndCompliance, PrismSettings, end_compliance
-from beam1d.section.meshing import mesh_section
+from beam1d.section.mesher import mesh_section
 from beam1d.section.model import Section, section_from_case
 from beam1d.section.properties import SectionProperties, reference_transformation
 from beam1d.section.solver import analyze_mesh
@@ -21,7 +21,7 @@ __all__ = ["analyze", "bend_twist_corrected", "case_end_compliance", "case_secti
 
 
 def analyze(section: Section, settings: SectionMeshSettings | None = None) -> SectionProperties:
-    """Mesh a section (gmsh) and compute its 6x6 compliance, centres and mass.
+    """Mesh a section (gmsh) and compute its 6x6 compliance, centers and mass.
 
     Parameters
     ----------
@@ -50,14 +50,14 @@ def analyze(section: Section, settings: SectionMeshSettings | None = None) -> Se
 
 
 def bend_twist_corrected(properties: SectionProperties, k45_scale: float) -> SectionProperties:
-    """Scale the bend-twist terms K45 = K54 of the stiffness about the shear centre (the BTC correction).
+    """Scale the bend-twist terms K45 = K54 of the stiffness about the shear center (the BTC correction).
 
-    The seed paper's corrected beam used 0.74. The stiffness about the shear centre S_c is computed, its
+    The seed paper's corrected beam used 0.74. The stiffness about the shear center S_c is computed, its
     (M1, M2) coupling terms are multiplied by ``k45_scale``, and the result is moved back to the section
-    origin, so every other term about the shear centre is unchanged. The scaled matrix is not an
-    exact elastic section any more (the shear centre computed from it would move by 0.26 mm for the
+    origin, so every other term about the shear center is unchanged. The scaled matrix is not an
+    exact elastic section any more (the shear center computed from it would move by 0.26 mm for the
     default case and 0.74, and the chordwise bending stiffness about that point by 0.3 %), so the
-    corrected properties keep the original shear centre (`SectionProperties.fixed_shear_center`):
+    corrected properties keep the original shear center (`SectionProperties.fixed_shear_center`):
     ``corrected.stiffness_about(corrected.shear_center)`` is exactly the scaled matrix.
 
     Parameters

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 from hydrofoil.geometry import NacaProfile, Profile, polygon_properties
 
@@ -28,8 +29,6 @@ __all__ = [
     "rectangle_contour",
     "segments_intersections",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 def segments_intersections(points: FloatArray, closed: bool = True) -> list[tuple[int, int]]:

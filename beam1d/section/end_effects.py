@@ -63,17 +63,16 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.optimize
 import scipy.sparse as sparse
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from beam1d.section.mesh import SectionMesh, mesh_quality_errors
 from beam1d.section.properties import reference_transformation
 from beam1d.section.solver import BECAS_ORDER, WarpingSolver, WarpingSystem, assemble_warping_system
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 from foiltools.sparse_solvers import SparseSolver, factorize
 
 __all__ = ["EndCompliance", "PrismSettings", "end_compliance", "extruded_cantilever", "prism_stations"]
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

@@ -4,7 +4,7 @@ A `SectionMesh` lives in the section plane (x, z) of the global frame (beam axis
 carries its own 3D stiffness, already rotated into the **global** (x, y, z) frame (Voigt order
 [xx, yy, zz, yz, xz, xy], engineering shear strains, Pa), and its density, so the solver needs to know
 nothing about plies, fibre angles or contour frames. Elements of one topology form an `ElementGroup`
-(bilinear quadrilaterals `QUAD4`, linear triangles `TRIANGLE3`); the solver batches each group.
+(bilinear quadrilaterals `QUAD4`, linear triangles `TRI3`); the solver batches each group.
 
 `mesh_quality_errors` lists what makes a mesh unusable for the warping analysis: orphan nodes (a node
 in no element makes the warping system singular), duplicate nodes (two nodes at one place cut the
@@ -17,9 +17,9 @@ import enum
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from foiltools.arrays import FloatArray, IntArray
 from foiltools.errors import InputError
 from hydrofoil.materials import OrthotropicMaterial, rotated_stiffness
 
@@ -32,15 +32,12 @@ __all__ = [
     "mesh_quality_errors",
 ]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
-
 
 class ElementKind(enum.Enum):
     """Element topologies of the section mesh (nodes counter-clockwise in the (x, z) view)."""
 
     QUAD4 = "quad4"
-    TRIANGLE3 = "triangle3"
+    TRI3 = "tri3"
 
     @property
     def n_nodes(self) -> int:
@@ -203,10 +200,10 @@ def mesh_quality_errors(mesh: SectionMesh, relative_tolerance: float = 1e-9) -> 
         bad = np.any(corner <= relative_tolerance * mean_area, axis=1)
         if bad.any():
             first = int(np.argmax(bad))
-            centre = p[first].mean(axis=0)
+            center = p[first].mean(axis=0)
             problems.append(
                 f"{int(bad.sum())} inverted, degenerate or non-convex {group.kind.value} element(s), e.g. near "
-                f"(x, z) = ({centre[0]:.6g}, {centre[1]:.6g}) m"
+                f"(x, z) = ({center[0]:.6g}, {center[1]:.6g}) m"
             )
     return problems
 
@@ -215,7 +212,7 @@ def i_section_mesh(width: float, depth: float, wall: float, material: Orthotropi
     """A doubly symmetric I section on a square grid of side ``wall`` (one quadrilateral per wall thickness).
 
     Flanges of ``width`` x ``wall`` at z = +-(depth - wall) / 2, a web of ``wall`` x ``depth`` along z,
-    centred on the origin, material axes along the global ones: the thin-walled open section of
+    centered on the origin, material axes along the global ones: the thin-walled open section of
     Vlasov's restrained torsion (tests/test_section_end_effects.py, benchmarks.section).
     """
     for name, value in (("width", width), ("depth", depth), ("wall", wall)):
@@ -227,8 +224,8 @@ def i_section_mesh(width: float, depth: float, wall: float, material: Orthotropi
     zs = np.linspace(-depth / 2, depth / 2, round(depth / wall) + 1)
     grid_x, grid_z = np.meshgrid(xs, zs, indexing="ij")
     index = np.arange(grid_x.size).reshape(grid_x.shape)
-    centre_x, centre_z = np.meshgrid(0.5 * (xs[:-1] + xs[1:]), 0.5 * (zs[:-1] + zs[1:]), indexing="ij")
-    inside = (np.abs(centre_z) >= depth / 2 - wall * (1 + 1e-9)) | (np.abs(centre_x) <= wall / 2 * (1 + 1e-9))
+    center_x, center_z = np.meshgrid(0.5 * (xs[:-1] + xs[1:]), 0.5 * (zs[:-1] + zs[1:]), indexing="ij")
+    inside = (np.abs(center_z) >= depth / 2 - wall * (1 + 1e-9)) | (np.abs(center_x) <= wall / 2 * (1 + 1e-9))
     i, k = np.nonzero(inside)
     quads = np.stack([index[i, k], index[i + 1, k], index[i + 1, k + 1], index[i, k + 1]], axis=1)
     used = np.unique(quads)

@@ -1,6 +1,6 @@
 """The section model: an outer contour, a laminated skin laid inward from it, an optional core.
 
-A `Section` is a pure description; `beam1d.section.meshing.mesh_section` turns it into a finite element
+A `Section` is a pure description; `beam1d.section.mesher.mesh_section` turns it into a finite element
 mesh and `beam1d.section.analyze` into `SectionProperties`. The skin reuses `hydrofoil.case.Skin`:
 regions select parts of the contour by x/c range (and upper/lower surface) or by arc-length fraction,
 each with its laminate (plies listed from the outer surface inward), and ``skin.angle_reference``

@@ -1,4 +1,4 @@
-"""Results of a cross-section analysis: the 6x6 Timoshenko compliance and the section's centres.
+"""Results of a cross-section analysis: the 6x6 Timoshenko compliance and the section's centers.
 
 Frames and order (docs/conventions.md). The section plane is (x, z) of the global frame (x along the chord
 from the leading edge, z up) and the beam axis is +y. Generalised strains and stress resultants are
@@ -21,11 +21,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
+
+from foiltools.arrays import FloatArray
 
 __all__ = ["SectionProperties", "reference_transformation"]
-
-FloatArray = NDArray[np.float64]
 
 
 def reference_transformation(point: ArrayLike) -> FloatArray:
@@ -68,11 +68,11 @@ class SectionProperties:
     mass_per_length
         kg/m.
     mass_center : (2,)
-        (x, z) of the mass centre, m.
+        (x, z) of the mass center, m.
     mass_moments : (3,)
-        Mass moments of inertia per length about the mass centre, kg m:
+        Mass moments of inertia per length about the mass center, kg m:
         [I_xx = int rho z^2 dA, I_zz = int rho x^2 dA, I_xz = int rho x z dA] with x, z measured from
-        the mass centre; the polar moment (about the beam axis) is I_xx + I_zz.
+        the mass center; the polar moment (about the beam axis) is I_xx + I_zz.
     area
         Area of the meshed section, m^2.
     n_elements
@@ -80,7 +80,7 @@ class SectionProperties:
     info
         Free-form metadata (mesh sizes, timings, BTC correction, ...) recorded into outputs.
     fixed_shear_center : (2,) or None
-        Set by `beam1d.section.bend_twist_corrected`: the shear centre of the uncorrected section, about
+        Set by `beam1d.section.bend_twist_corrected`: the shear center of the uncorrected section, about
         which the correction was applied. The scaled matrix is not an exact elastic section, so the point
         computed from its compliance would drift slightly; `shear_center` returns this point instead.
     strain_map : (6, 6) or None
@@ -124,7 +124,7 @@ class SectionProperties:
 
     @property
     def shear_center(self) -> FloatArray:
-        """(x, z) of the shear centre: a transverse force through it produces no twist, m.
+        """(x, z) of the shear center: a transverse force through it produces no twist, m.
 
         From the compliance about the origin: a shear force F applied at point P = (x, z) is the force
         F at the origin plus the torque (P x F)_y; zero twist rate (kappa1 = 0) for F = Fx and F = Fz
@@ -141,7 +141,7 @@ class SectionProperties:
 
     @property
     def tension_center(self) -> FloatArray:
-        """(x, z) of the tension (elastic) centre: an axial force through it produces no bending, m.
+        """(x, z) of the tension (elastic) center: an axial force through it produces no bending, m.
 
         An axial force F1 at P = (x, z) is F1 at the origin plus the moment d x F, i.e. Mx = -z F1 and
         Mz = x F1; requiring kappa2 = kappa3 = 0 gives a 2x2 linear system for (x, z).

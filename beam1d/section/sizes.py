@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from beam1d.section.analysis import PRISM_MESH_COARSENING
 from beam1d.section.end_effects import PrismSettings
-from beam1d.section.meshing import estimate_section_mesh
+from beam1d.section.mesher import estimate_section_mesh
 from beam1d.section.model import section_from_case
 from beam1d.settings import SectionMeshSettings
 from foiltools.machine import SizeEstimate, format_count

@@ -25,7 +25,7 @@ solution, F = [X; dX; Y]' [[E, C, R], [C', M, L], [R', L', A]] [X; dX; Y] (symme
 
 Numerics: lengths are scaled by the section size and moduli by the largest element modulus before
 assembly (the constraint rows are scaled to the mean diagonal of E), so the saddle-point system is
-well conditioned; the sparse part [[E, D], [D', 0]] is factorised once (SuperLU) and the six dense
+well conditioned; the sparse part [[E, D], [D', 0]] is factorized once (SuperLU) and the six dense
 columns of R are handled by a 6x6 Schur complement. Element matrices are computed for all elements of a
 group at once (einsum over (elements, Gauss points)) and assembled as COO triplets.
 
@@ -52,6 +52,7 @@ from numpy.typing import NDArray
 
 from beam1d.section.mesh import ElementKind, SectionMesh, mesh_quality_errors
 from beam1d.section.properties import SectionProperties
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 
 __all__ = [
@@ -63,7 +64,6 @@ __all__ = [
     "becas_stiffness_order",
 ]
 
-FloatArray = NDArray[np.float64]
 
 #: our section order [F1..M3] = [Fy, Fx, Fz, My, Mx, Mz] as indices of the BECAS order
 #: [F_X, F_Y, F_Z, M_X, M_Y, M_Z] with (X, Y, Z) = (z, x, y); the permutation is its own inverse.
@@ -187,7 +187,7 @@ class _Assembly:
 
 
 def _mass_properties(mesh: SectionMesh) -> tuple[float, FloatArray, FloatArray, float]:
-    """Mass per length, mass centre (x, z), moments [I_xx, I_zz, I_xz] about it, and the area."""
+    """Mass per length, mass center (x, z), moments [I_xx, I_zz, I_xz] about it, and the area."""
     mass = 0.0
     first = np.zeros(2)
     second = np.zeros(3)  # int rho z^2, int rho x^2, int rho x z about the origin
@@ -206,9 +206,9 @@ def _mass_properties(mesh: SectionMesh) -> tuple[float, FloatArray, FloatArray, 
             second += rho_w @ np.column_stack([point[:, 1] ** 2, point[:, 0] ** 2, point[:, 0] * point[:, 1]])
     if mass <= 0.0:
         return 0.0, np.full(2, np.nan), np.full(3, np.nan), float(area)
-    centre = first / mass
-    moments = second - mass * np.array([centre[1] ** 2, centre[0] ** 2, centre[0] * centre[1]])
-    return float(mass), centre, moments, float(area)
+    center = first / mass
+    moments = second - mass * np.array([center[1] ** 2, center[0] ** 2, center[0] * center[1]])
+    return float(mass), center, moments, float(area)
 
 
 @dataclass(frozen=True)
@@ -267,7 +267,7 @@ def assemble_warping_system(mesh: SectionMesh) -> WarpingSystem:
 
 
 class WarpingSolver:
-    """The factorised saddle-point system [[E, D], [D', 0]] of a `WarpingSystem` and its solutions."""
+    """The factorized saddle-point system [[E, D], [D', 0]] of a `WarpingSystem` and its solutions."""
 
     def __init__(self, system: WarpingSystem) -> None:
         self.system = system
@@ -307,7 +307,7 @@ class WarpingSolver:
 
 
 def analyze_mesh(mesh: SectionMesh, check: bool = True) -> SectionProperties:
-    """The 6x6 compliance, centres and mass of a meshed section.
+    """The 6x6 compliance, centers and mass of a meshed section.
 
     Parameters
     ----------
@@ -320,7 +320,7 @@ def analyze_mesh(mesh: SectionMesh, check: bool = True) -> SectionProperties:
     -------
     SectionProperties
         Compliance about the section origin in the section order [F1, F2, F3, M1, M2, M3] (global
-        [y, x, z] components), mass per length, mass centre and moments, area; ``info`` holds the mesh
+        [y, x, z] components), mass per length, mass center and moments, area; ``info`` holds the mesh
         size and the time spent in each step.
 
     Raises
@@ -336,7 +336,7 @@ def analyze_mesh(mesh: SectionMesh, check: bool = True) -> SectionProperties:
     system = assemble_warping_system(mesh)
     assembled = time.perf_counter()
     solver = WarpingSolver(system)
-    factorised = time.perf_counter()
+    factorized = time.perf_counter()
     x, d_x, y = solver.saint_venant()
     e, c, m, r, l, a = system.e, system.c, system.m, system.r, system.l, system.a
     ex, cdx = e @ x, c @ d_x
@@ -369,8 +369,8 @@ def analyze_mesh(mesh: SectionMesh, check: bool = True) -> SectionProperties:
         "elements": {group.kind.value: len(group) for group in mesh.groups},
         "time_s": {
             "assemble": assembled - start,
-            "factorize": factorised - assembled,
-            "solve": solved - factorised,
+            "factorize": factorized - assembled,
+            "solve": solved - factorized,
             "analysis": time.perf_counter() - start,
         },
         "mesh": dict(mesh.info),

@@ -34,17 +34,16 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
 from beam1d.section.contour import segments_intersections
 from beam1d.section.model import Section
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 from hydrofoil.geometry import polygon_properties
 from hydrofoil.laminates import AngleReference, laminate_stiffness, local_ply_angles
 
 __all__ = ["CLASSICAL_INDICES", "ThinWalledStiffness", "thin_walled_stiffness"]
 
-FloatArray = NDArray[np.float64]
 
 #: indices of [gamma11, kappa1, kappa2, kappa3] in the 6x6 section order
 CLASSICAL_INDICES = np.array([0, 3, 4, 5])

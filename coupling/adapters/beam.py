@@ -1,7 +1,7 @@
 """The 1D equivalent beam as a coupled structural model (seed paper §3.4.2).
 
 Loads: the fluid forces, computed on the current fluid mesh and applied at the undeformed (sub-)face
-centres (`coupling.transfer.forces`), are projected on the beam nodes with the paper's Eq. 7-11
+centers (`coupling.transfer.forces`), are projected on the beam nodes with the paper's Eq. 7-11
 (`beam1d.projected_point_forces`), then added to the weight and buoyancy. Shape: every fluid vertex
 moves with the section it belongs to (`beam1d.displaced_points`, rigid sections). The beam is solved
 from its undeformed configuration every time, linear or geometrically nonlinear as the case says.
@@ -114,7 +114,7 @@ class BeamStructure:
             The beam's solver settings (linear or nonlinear).
         coupling
             ``cut_panels``: cut the panels at the planes through the beam nodes, or apply each panel's
-            force at its centre.
+            force at its center.
         chord
             Root chord, m: the tracked point is the mid-chord on the chord line.
         """
@@ -167,7 +167,7 @@ class BeamStructure:
         return foot + offset
 
     def solve(self, loads: FluidLoads) -> BeamState:
-        """Beam equilibrium under the fluid loads (carried to the undeformed centres) and the static loads."""
+        """Beam equilibrium under the fluid loads (carried to the undeformed centers) and the static loads."""
         point_forces = self.forces.point_forces(loads)
         projected = beam1d.projected_point_forces(self.model, point_forces.points, point_forces.forces)
         total = projected if self.static_loads is None else projected + self.static_loads

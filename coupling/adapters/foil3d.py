@@ -66,11 +66,11 @@ class Foil3dStructure:
     Attributes
     ----------
     model
-        The assembled and factorised fem3d model.
+        The assembled and factorized fem3d model.
     fluid_vertices : (n_vertices, 3)
         Undeformed fluid surface vertices (foil frame), m: the receivers of the RBF.
     fluid_centers, fluid_area_vectors : (n_faces, 3)
-        Undeformed fluid face centres (m) and area vectors (m^2): the IDW donors.
+        Undeformed fluid face centers (m) and area vectors (m^2): the IDW donors.
     pressure_transfer
         IDW weights, fluid faces -> skin faces.
     displacement_transfer

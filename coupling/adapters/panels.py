@@ -2,9 +2,9 @@
 
 The BEM works in the flow frame (free surface z = 0, foil pitched by alpha and lowered to depth h); the
 structural models work in the foil frame. `PanelMethodFluid` maps the vertices to the flow frame before
-each solve and the panel centres, area vectors and forces back (docs/conventions.md, "Frames and
-signs"). One `bem.FlowSolver` serves every iteration: the first solve factorises, later ones re-use the
-factorisation as a preconditioner for the deformed shapes.
+each solve and the panel centers, area vectors and forces back (docs/conventions.md, "Frames and
+signs"). One `bem.FlowSolver` serves every iteration: the first solve factorizes, later ones re-use the
+factorization as a preconditioner for the deformed shapes.
 """
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ class PanelMethodFluid:
         self.faces = np.asarray(body.quads)
         self._reference = self.condition.to_foil_frame(np.asarray(body.vertices), self.chord)
         self._reference.flags.writeable = False
-        self._reference_centers = self.condition.to_foil_frame(np.asarray(body.centres), self.chord)
+        self._reference_centers = self.condition.to_foil_frame(np.asarray(body.centers), self.chord)
         self._reference_areas = self.condition.vectors_to_foil_frame(np.asarray(body.normals) * body.areas[:, None])
         self.solves = 0
         self.last_result: Any = None
@@ -62,7 +62,7 @@ class PanelMethodFluid:
 
     @property
     def reference_centers(self) -> FloatArray:
-        """Undeformed panel centres (n_panels, 3), foil frame, m."""
+        """Undeformed panel centers (n_panels, 3), foil frame, m."""
         return self._reference_centers
 
     @property
@@ -95,7 +95,7 @@ class PanelMethodFluid:
         }
         return FluidLoads(
             vertices=vertices,
-            centers=condition.to_foil_frame(np.asarray(body.centres), self.chord),
+            centers=condition.to_foil_frame(np.asarray(body.centers), self.chord),
             area_vectors=condition.vectors_to_foil_frame(np.asarray(body.normals) * body.areas[:, None]),
             forces=condition.vectors_to_foil_frame(np.asarray(result.panel_forces)),
             total_force=condition.vectors_to_foil_frame(np.asarray(result.force)[None, :])[0],

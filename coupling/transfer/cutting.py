@@ -7,7 +7,7 @@ panel's (constant) pressure over its own area.
 
 Every corner of a sub-face is a fixed linear combination of the fluid mesh vertices (a vertex, or a
 point on an edge, or on an earlier cut line), stored as a sparse matrix. The sub-faces therefore follow
-the fluid mesh when it deforms: `FaceSubdivision.geometry` gives their centres and area vectors on any
+the fluid mesh when it deforms: `FaceSubdivision.geometry` gives their centers and area vectors on any
 deformed mesh, and since the sub-faces of a face tile it with shared straight edges, their area vectors
 sum exactly to the parent's polygon area vector (the interior edges cancel).
 """
@@ -20,15 +20,14 @@ import numpy as np
 import scipy.sparse as sparse
 
 from coupling.interfaces import FloatArray
+from foiltools.arrays import IntArray
 from foiltools.errors import InputError
 
 __all__ = ["FaceSubdivision", "cut_faces", "polygon_geometry"]
 
-IntArray = np.ndarray
-
 
 def polygon_geometry(corners: FloatArray, polygons: IntArray) -> tuple[FloatArray, FloatArray]:
-    """Centres and area vectors of polygons, batched.
+    """Centers and area vectors of polygons, batched.
 
     Parameters
     ----------
@@ -104,7 +103,7 @@ class FaceSubdivision:
         return np.asarray(self.corner_weights @ np.asarray(vertices, dtype=float))
 
     def geometry(self, vertices: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Sub-face centres and area vectors (n_subfaces, 3) on a fluid mesh with these vertices."""
+        """Sub-face centers and area vectors (n_subfaces, 3) on a fluid mesh with these vertices."""
         return polygon_geometry(self.corners(vertices), self.polygons)
 
     def pressure_forces(self, vertices: FloatArray, pressure: FloatArray) -> FloatArray:

@@ -1,6 +1,6 @@
 """Concentrated fluid forces for the 1D beam (seed paper §3.4.2).
 
-The beam always starts from its undeformed configuration, so the forces are applied at the centres of
+The beam always starts from its undeformed configuration, so the forces are applied at the centers of
 the **undeformed** fluid (sub-)faces, while each force is computed on the **current, deformed** fluid
 mesh (its orientation follows the deformed faces). "With this method, the concentrated loads applied
 on the beam elements are rigorously equivalent to the pressure forces computed [by the BEM] on a
@@ -48,7 +48,7 @@ class PointForces:
 
 @dataclass(frozen=True)
 class FaceForces:
-    """The fluid model's own face forces, at the undeformed face centres (no cutting).
+    """The fluid model's own face forces, at the undeformed face centers (no cutting).
 
     Used for fluid models whose faces already lie within one beam element (strip theory with one strip
     per element) and as the uncut baseline of the panel method.
@@ -56,13 +56,13 @@ class FaceForces:
     Attributes
     ----------
     reference_centers : (n_faces, 3)
-        Face centres on the undeformed fluid surface, m.
+        Face centers on the undeformed fluid surface, m.
     """
 
     reference_centers: FloatArray
 
     def point_forces(self, loads: FluidLoads) -> PointForces:
-        """Forces of ``loads`` (on the current surface) at the undeformed face centres."""
+        """Forces of ``loads`` (on the current surface) at the undeformed face centers."""
         if loads.n_faces != len(self.reference_centers):
             raise InputError("loads.forces", f"expected {len(self.reference_centers)} faces, got {loads.n_faces}")
         return PointForces(np.asarray(self.reference_centers), loads.forces)
@@ -77,7 +77,7 @@ class SubfaceForces:
     subdivision
         The cut sub-faces (fixed combinations of the fluid mesh vertices).
     reference_centers : (n_subfaces, 3)
-        Sub-face centres on the undeformed fluid mesh: the application points, m.
+        Sub-face centers on the undeformed fluid mesh: the application points, m.
     """
 
     subdivision: FaceSubdivision

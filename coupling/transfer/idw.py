@@ -187,7 +187,7 @@ def pressure_conservation(
     Parameters
     ----------
     donor_centers, donor_area_vectors : (n_donors, 3)
-        Face centres (m) and outward area vectors (m^2) of the fluid faces.
+        Face centers (m) and outward area vectors (m^2) of the fluid faces.
     donor_pressure : (n_donors,)
         Pa.
     receiver_centers, receiver_area_vectors : (n_receivers, 3)

@@ -34,17 +34,16 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 import scipy.linalg
 import scipy.sparse as sparse
-from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 from scipy.special import xlogy
 
 from coupling.interfaces import FloatArray
 from coupling.transfer.linear import LinearTransfer
+from foiltools.arrays import BoolArray
 from foiltools.errors import InputError
 
 __all__ = ["RadialBasisTransfer", "RadialKernel", "ThinPlateSpline", "WendlandC2"]
 
-BoolArray = NDArray[np.bool_]
 
 # Global interpolants above this many donors would need a dense (n x n) solve per preparation.
 _MAX_GLOBAL_DONORS = 4000
@@ -223,10 +222,10 @@ class RadialBasisTransfer:
         """Weights (m, k) of m receivers (m, 3) over their neighbourhoods (m, k, 3), and which were solvable."""
         m, k, _ = neighbourhoods.shape
         shift = neighbourhoods.mean(axis=1, keepdims=True)
-        centred = neighbourhoods - shift
-        # Pairwise distances from the Gram matrix of the centred points (no (m, k, k, 3) temporary).
-        squared = np.einsum("mki,mki->mk", centred, centred)
-        pairwise = np.matmul(centred, np.transpose(centred, (0, 2, 1)))
+        centered = neighbourhoods - shift
+        # Pairwise distances from the Gram matrix of the centered points (no (m, k, k, 3) temporary).
+        squared = np.einsum("mki,mki->mk", centered, centered)
+        pairwise = np.matmul(centered, np.transpose(centered, (0, 2, 1)))
         pairwise *= -2.0
         pairwise += squared[:, :, None]
         pairwise += squared[:, None, :]
@@ -239,7 +238,7 @@ class RadialBasisTransfer:
                 m, dtype=bool
             )
         scale = np.ptp(neighbourhoods, axis=1, keepdims=True).max(axis=2, keepdims=True)
-        p_donors = np.concatenate([np.ones((m, k, 1)), centred / scale], axis=2)
+        p_donors = np.concatenate([np.ones((m, k, 1)), centered / scale], axis=2)
         p_receiver = np.concatenate([np.ones((m, 1)), (receivers - shift[:, 0]) / scale[:, 0]], axis=1)
         solvable = _unisolvent(p_donors)
         system = np.zeros((m, k + 4, k + 4))

@@ -18,7 +18,7 @@ from beam1d.section import SectionProperties
 #
 # A 50 x 10 mm aluminium strip, 1 m long (S. P. Timoshenko, J. M. Gere, Mechanics of Materials, 1972).
 # Instead of a section analysis (see section_box_beam.py) the stiffness is written by hand, diagonal
-# about the section's centre (the origin): EA, the shear stiffnesses k G A with Timoshenko's k = 5/6
+# about the section's center (the origin): EA, the shear stiffnesses k G A with Timoshenko's k = 5/6
 # of a rectangle, GJ with Saint-Venant's J = 0.2913 b h^3 for b/h = 5 (S. P. Timoshenko,
 # J. N. Goodier, Theory of Elasticity, 1951), and the two bending stiffnesses EI.
 

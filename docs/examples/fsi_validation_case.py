@@ -32,7 +32,7 @@ condition = conditions.condition(case.foil.chord, speed, 4.0, depth_ratio)
 
 # ## The coupled run
 #
-# `run_fsi` prepares the fluid (the panel problem and its factorisation) and the structure (the
+# `run_fsi` prepares the fluid (the panel problem and its factorization) and the structure (the
 # section analysis, the clamp's warping restraint, the beam, and the cutting of the fluid panels at
 # the beam's node planes, paper §3.4.2), then:
 #

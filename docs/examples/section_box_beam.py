@@ -20,7 +20,7 @@ from hydrofoil import Laminate, OrthotropicMaterial, Ply, isotropic_material
 #
 # A 100 x 50 mm box (outer dimensions) with a 1 mm wall. The contour is the outer surface and the
 # skin grows inward from it. The box is placed with its left wall on x = 0, as a foil's leading edge
-# is, so that the centres the analysis finds are not trivially at the origin.
+# is, so that the centers the analysis finds are not trivially at the origin.
 
 width, height, wall = 0.100, 0.050, 1.0e-3
 aluminium = isotropic_material("aluminium", 70.0e9, 0.3, 2700.0)
@@ -34,8 +34,8 @@ settings = SectionMeshSettings(skin_element_size=2.5e-3)
 mesh = mesh_section(isotropic_box, settings)
 isotropic = analyze_mesh(mesh)
 
-# The beam's stiffness is usually wanted about the shear centre, the point where a transverse force
-# bends the beam without twisting it. For this doubly symmetric box it is the box's centre.
+# The beam's stiffness is usually wanted about the shear center, the point where a transverse force
+# bends the beam without twisting it. For this doubly symmetric box it is the box's center.
 
 shear_center = isotropic.shear_center  # (x, z), m
 stiffness = isotropic.stiffness_about(shear_center)  # (6, 6)
@@ -82,8 +82,8 @@ composite = analyze_mesh(composite_mesh)
 # Engineering 2, 1992, 411-432) gives the classical, shear-free stiffness in the order [axial strain,
 # twist rate, vertical curvature, chordwise curvature]. Its finite element counterpart has the
 # transverse shear forces free: the inverse of the compliance restricted to those four strains.
-# They agree within 1.3 % (GJ) and 0.5 % (the bend-twist term), and the shear centre is still the
-# box's centre, by symmetry.
+# They agree within 1.3 % (GJ) and 0.5 % (the bend-twist term), and the shear center is still the
+# box's center, by symmetry.
 
 classical = [0, 3, 4, 5]
 composite_classical = np.linalg.inv(composite.compliance[np.ix_(classical, classical)])
@@ -97,7 +97,7 @@ composite_closed_form = thin_walled_stiffness(composite_box).stiffness
 bend_twist_coupling = composite_classical[1, 2]
 twist_per_curvature = composite.compliance[3, 4] / composite.compliance[4, 4]
 
-print(f"aluminium box: shear centre ({shear_center[0] * 1e3:.3f}, {shear_center[1] * 1e3:.3f}) mm")
+print(f"aluminium box: shear center ({shear_center[0] * 1e3:.3f}, {shear_center[1] * 1e3:.3f}) mm")
 for name, index, closed in (
     ("EA", 0, axial_closed_form),
     ("GJ", 3, torsion_closed_form),

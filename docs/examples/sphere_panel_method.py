@@ -33,7 +33,7 @@ result = solve(problem)  # assembles the influence matrices and solves for the d
 # V = 3/2 (U - (U . n) n), of magnitude 1.5 U sin(theta), and the pressure coefficient is
 # Cp = 1 - |V|^2 / U^2 = 1 - 9/4 sin^2(theta).
 
-radial = mesh.centres / np.linalg.norm(mesh.centres, axis=1, keepdims=True)  # the sphere's normal at each panel centre
+radial = mesh.centers / np.linalg.norm(mesh.centers, axis=1, keepdims=True)  # the sphere's normal at each panel center
 theta = np.arccos(radial[:, 0])
 stream = np.array([speed, 0.0, 0.0])
 exact_velocity = 1.5 * (stream - (radial @ stream)[:, None] * radial)

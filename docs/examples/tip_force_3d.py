@@ -30,7 +30,7 @@ station_y = case.station_y  # 1.19 m (paper §2.2)
 # ## The 3D model
 #
 # `build_foil_model` meshes (gmsh), assembles, ties the skin to the foam, clamps the root and
-# factorises, once; each load is then one solve. The coarse level (17 nodes per chord side, 16 span
+# factorizes, once; each load is then one solve. The coarse level (17 nodes per chord side, 16 span
 # layers, about 12k unknowns) takes a few seconds; the repository's comparisons use `fine` (122k
 # unknowns, about 20 s), from which the coarse level departs by 0.2 % in displacement and 0.8 % in
 # twist under this load.
@@ -48,7 +48,7 @@ twist_3d = motion_3d.twist_deg  # deg, nose-up
 #
 # `beam_from_case` analyses the section (`beam1d.section`), computes the clamp's warping restraint
 # from the section extruded into a prism (the 3D clamp holds every point of the root face, so the
-# section cannot warp there, which beam theory's clamp allows) and builds 40 elements along the shear centres. The 3D model is linear, so the
+# section cannot warp there, which beam theory's clamp allows) and builds 40 elements along the shear centers. The 3D model is linear, so the
 # beam is solved linearly too for the side-by-side numbers.
 
 beam = beam_from_case(case, BeamSettings(nonlinear=False))

@@ -45,6 +45,7 @@ from fem3d.shells.quadrilateral import (
     shell4_strain_matrices,
 )
 from fem3d.shells.triangle import opt_beta0, shell3_strain_matrices
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 from hydrofoil.laminates import LaminateStiffness
 
@@ -58,8 +59,6 @@ __all__ = [
     "shell_pressure_load",
     "shell_traction_load",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

@@ -31,7 +31,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from foiltools.errors import InputError
 from hydrofoil.laminates import LaminateStiffness
@@ -43,8 +43,6 @@ __all__ = [
     "plate_beam_stiffness",
     "plate_beam_tip_response",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 def _navier(
@@ -96,7 +94,7 @@ def navier_cross_ply_ss1(
     terms
         Odd harmonics per direction (m, n = 1, 3, ..., 2 terms - 1).
     point
-        Where to evaluate (default: the centre).
+        Where to evaluate (default: the center).
     """
     return _navier(stiffness, a, b, q0, terms, False, point or (a / 2, b / 2))
 

@@ -13,15 +13,13 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from fem3d.shells.mesh import DOFS_PER_NODE, ShellMesh
+from foiltools.arrays import FloatArray, IntArray
 from foiltools.errors import InputError
 
 __all__ = ["RigidLink", "rigid_link"]
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 
 @dataclass(frozen=True)

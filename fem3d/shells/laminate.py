@@ -16,8 +16,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 from hydrofoil.laminates import (
     AngleReference,
@@ -29,8 +30,6 @@ from hydrofoil.laminates import (
 )
 
 __all__ = ["PlyStresses", "ply_stresses", "shell_laminate_stiffness", "shell_ply_angles"]
-
-FloatArray = NDArray[np.float64]
 
 
 def _check_frames(frames: ArrayLike) -> FloatArray:

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from foiltools.arrays import FloatArray, IntArray
 from foiltools.errors import InputError
 
 __all__ = [
@@ -26,8 +27,6 @@ __all__ = [
     "read_shell_mesh",
 ]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 DOFS_PER_NODE = 6
 """DOFs of a node, in the order [ux, uy, uz, rx, ry, rz] (global axes); DOF = 6 * node + component."""

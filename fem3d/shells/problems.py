@@ -28,6 +28,7 @@ from fem3d.shells.assembly import DEFAULT_DRILLING, DrillingStiffness, assemble_
 from fem3d.shells.laminate import shell_laminate_stiffness
 from fem3d.shells.mesh import ShellMesh, element_frames
 from fem3d.shells.solve import solve_static
+from foiltools.arrays import FloatArray, IntArray
 from foiltools.errors import InputError
 from hydrofoil.case import Case
 from hydrofoil.laminates import AngleReference, Laminate, LaminateStiffness, Ply
@@ -47,9 +48,6 @@ __all__ = [
     "structured_mesh",
     "twisted_beam",
 ]
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 
 class CellShape(enum.Enum):
@@ -310,7 +308,7 @@ def simply_supported_plate(
     SS-2 (``angle_ply``): w = 0, normal in-plane displacement = 0 and rotation about the edge normal = 0.
     """
     if n % 2:
-        raise InputError("mesh.divisions", f"expected an even number of cells per side (a centre node), got {n}")
+        raise InputError("mesh.divisions", f"expected an even number of cells per side (a center node), got {n}")
 
     def mapping(s: FloatArray, t: FloatArray) -> FloatArray:
         return np.column_stack([side * s, side * t, np.zeros_like(s)])
@@ -326,7 +324,7 @@ def simply_supported_plate(
     else:
         fixed = np.concatenate([_dofs(x_edges, (UY, UZ, RX)), _dofs(y_edges, (UX, UZ, RY))])
     load = shell_traction_load(mesh, np.tile([0.0, 0.0, pressure], (mesh.n_cells, 1)))
-    centre = int(np.flatnonzero(np.isclose(s, 0.5) & np.isclose(t, 0.5))[0])
+    center = int(np.flatnonzero(np.isclose(s, 0.5) & np.isclose(t, 0.5))[0])
     return ShellProblem(
         name=f"ss-plate-{'ss2' if angle_ply else 'ss1'}-{shape.value}-{n}x{n}",
         mesh=mesh,
@@ -334,7 +332,7 @@ def simply_supported_plate(
         stiffness=stiffness,
         load=load,
         fixed_dofs=fixed,
-        outputs={"uz_center": (np.array([6 * centre + UZ]), np.ones(1))},
+        outputs={"uz_center": (np.array([6 * center + UZ]), np.ones(1))},
     )
 
 

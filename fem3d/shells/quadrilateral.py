@@ -26,7 +26,8 @@ kappa = [beta_x,x, beta_y,y, beta_x,y + beta_y,x], transverse shear gamma = [w,x
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
+
+from foiltools.arrays import FloatArray
 
 __all__ = [
     "QUAD_GAUSS_POINTS",
@@ -39,7 +40,6 @@ __all__ = [
     "shell4_strain_matrices",
 ]
 
-FloatArray = NDArray[np.float64]
 
 _GAUSS = 1.0 / np.sqrt(3.0)
 QUAD_GAUSS_POINTS = np.array([[-_GAUSS, -_GAUSS], [_GAUSS, -_GAUSS], [_GAUSS, _GAUSS], [-_GAUSS, _GAUSS]])

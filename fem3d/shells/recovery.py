@@ -1,6 +1,6 @@
 """Strain recovery: reference-surface strains, curvatures and transverse shear of each cell.
 
-Values are taken at the cell centroid (triangles) or centre (quadrilaterals), in the cell frame
+Values are taken at the cell centroid (triangles) or center (quadrilaterals), in the cell frame
 (e1, e2): where both element fields are linear, the centroid value is also the cell mean. Ply stresses
 follow from these with `fem3d.shells.laminate.ply_stresses`.
 """
@@ -10,17 +10,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from fem3d.shells.assembly import _check_frames, local_coordinates
 from fem3d.shells.mesh import ShellMesh
 from fem3d.shells.quadrilateral import apply_warping, shell4_strain_matrices
 from fem3d.shells.triangle import shell3_strain_matrices
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 
 __all__ = ["RigidMotion", "ShellStrains", "local_displacements", "recover_strains", "rigid_motion_fit"]
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -59,7 +58,7 @@ def local_displacements(mesh: ShellMesh, frames: ArrayLike, displacement: ArrayL
 
 
 def recover_strains(mesh: ShellMesh, frames: ArrayLike, displacement: ArrayLike) -> ShellStrains:
-    """Membrane strains, curvatures and transverse shear of every cell (cell frame, at its centre).
+    """Membrane strains, curvatures and transverse shear of every cell (cell frame, at its center).
 
     Parameters
     ----------

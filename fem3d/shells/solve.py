@@ -5,13 +5,12 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from foiltools.arrays import FloatArray
 from foiltools.errors import InputError
 
 __all__ = ["solve_static"]
-
-FloatArray = NDArray[np.float64]
 
 
 def solve_static(

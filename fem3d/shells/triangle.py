@@ -32,7 +32,8 @@ plate), so eps(z) = eps0 + z kappa with z along e3, the laminate's thickness coo
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
+
+from foiltools.arrays import FloatArray
 
 __all__ = [
     "OPT_ALPHA_B",
@@ -44,7 +45,6 @@ __all__ = [
     "shell3_strain_matrices",
 ]
 
-FloatArray = NDArray[np.float64]
 
 OPT_ALPHA_B = 1.5
 """Felippa's optimal scaling of the Allman drilling field in the basic stiffness (2003, eq. 42)."""

@@ -1,7 +1,7 @@
-"""``foilfsi section``: 6x6 Timoshenko stiffness, centres and mass of the case's section.
+"""``foilfsi section``: 6x6 Timoshenko stiffness, centers and mass of the case's section.
 
 Without ``--convergence`` it analyses the root section with the case's ``[mesh.section]`` settings and
-reports the stiffness about the shear centre with the case's bend-twist factor ``[beam] k45_scale``
+reports the stiffness about the shear center with the case's bend-twist factor ``[beam] k45_scale``
 applied (the keys of docs/cli.md, plus extras). ``--convergence`` runs the mesh study of
 `foilfsi.studies.section_convergence` and writes its JSON, PNG and rerun recording
 (``section_convergence.rrd``, as ``foilfsi convergence section`` does) into ``--out``.
@@ -23,7 +23,7 @@ ORDER = ["F1 = Fy (axial)", "F2 = Fx (chordwise shear)", "F3 = Fz (vertical shea
 def register(subparsers: Any) -> None:
     """Add ``section``."""
     parser = subparsers.add_parser(
-        "section", help="6x6 Timoshenko stiffness, shear/tension/mass centres of the section"
+        "section", help="6x6 Timoshenko stiffness, shear/tension/mass centers of the section"
     )
     add_case_argument(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -39,7 +39,7 @@ def register(subparsers: Any) -> None:
 
 
 def section_report(setup: Any) -> dict[str, Any]:
-    """The ``section`` record of docs/cli.md (stiffness and compliance about the shear centre)."""
+    """The ``section`` record of docs/cli.md (stiffness and compliance about the shear center)."""
     from beam1d.section import analyze, bend_twist_corrected, section_from_case
 
     case = setup.case
@@ -52,7 +52,7 @@ def section_report(setup: Any) -> dict[str, Any]:
         "case": case.name,
         "station_y_m": 0.0,
         "order": ORDER,
-        "reference_point": "shear centre",
+        "reference_point": "shear center",
         "stiffness": corrected.stiffness_about(center),
         "compliance": corrected.compliance_about(center),
         "compliance_origin": corrected.compliance,
@@ -83,15 +83,15 @@ def _format(report: dict[str, Any]) -> str:
     lines = [
         f"section of case {report['case']} at y = {report['station_y_m']:g} m "
         f"({report['n_elements']} elements, {report['time_s']:.3g} s; ply angles: {report['angle_reference']})",
-        f"  stiffness about the shear centre, order [F1, F2, F3, M1, M2, M3] (N, N m, N m^2), k45_scale = "
+        f"  stiffness about the shear center, order [F1, F2, F3, M1, M2, M3] (N, N m, N m^2), k45_scale = "
         f"{report['k45_scale']:g}:",
     ]
     lines += ["    " + "  ".join(f"{v:12.5g}" for v in row) for row in report["stiffness"]]
     sc, tc, mc = report["shear_center_m"], report["tension_center_m"], report["mass_center_m"]
     lines += [
-        f"  shear centre   (x, z) = ({sc[0] * 1e3:.5g}, {sc[1] * 1e3:.3g}) mm  (core E = {report['core_modulus_pa']} Pa)",
-        f"  tension centre (x, z) = ({tc[0] * 1e3:.5g}, {tc[1] * 1e3:.3g}) mm",
-        f"  mass centre    (x, z) = ({mc[0] * 1e3:.5g}, {mc[1] * 1e3:.3g}) mm, mass {report['mass_per_length_kg_m']:.5g} kg/m",
+        f"  shear center   (x, z) = ({sc[0] * 1e3:.5g}, {sc[1] * 1e3:.3g}) mm  (core E = {report['core_modulus_pa']} Pa)",
+        f"  tension center (x, z) = ({tc[0] * 1e3:.5g}, {tc[1] * 1e3:.3g}) mm",
+        f"  mass center    (x, z) = ({mc[0] * 1e3:.5g}, {mc[1] * 1e3:.3g}) mm, mass {report['mass_per_length_kg_m']:.5g} kg/m",
         f"  S45 = {report['compliance'][3][4]:.4g} 1/(N m^2): upward bending twists the foil "
         + ("nose-up" if report["compliance"][3][4] > 0 else "nose-down"),
     ]

@@ -1,7 +1,7 @@
 """Rerun recordings (``.rrd`` files) of foilfsi results: a small API the commands and studies call.
 
 - `streams`: files and streams (`open_recording`, atomic; `open_viewer`), the properties, and the
-  logging primitives (surfaces, face fields, centrelines, histories, distributions, markdown) with
+  logging primitives (surfaces, face fields, centerlines, histories, distributions, markdown) with
   the layout conventions of every recording;
 - `fsi`: `record_fsi`, one FSI run: tip displacement, force and residual histories on ``iteration``,
   the deformed surfaces, pressures and free surface, a markdown summary;
@@ -45,7 +45,7 @@ from foilfsi.recording.streams import (
     colormap,
     column_name,
     flattened,
-    log_centreline,
+    log_centerline,
     log_distribution,
     log_face_field,
     log_history,
@@ -80,7 +80,7 @@ __all__ = [
     "entity_name",
     "flattened",
     "fsi_blueprint",
-    "log_centreline",
+    "log_centerline",
     "log_distribution",
     "log_face_field",
     "log_history",

@@ -19,7 +19,6 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from foilfsi.recording.streams import (
-    FloatArray,
     RecordingFile,
     RecordingKind,
     _scalar,
@@ -27,6 +26,7 @@ from foilfsi.recording.streams import (
     log_properties,
     open_recording,
 )
+from foiltools.arrays import FloatArray
 
 __all__ = [
     "LIMIT_ENTITY",

@@ -15,7 +15,7 @@ from foilfsi.recording.streams import (
     MODEL_COLORS,
     RecordingFile,
     RecordingKind,
-    log_centreline,
+    log_centerline,
     log_face_field,
     log_history,
     log_markdown,
@@ -103,7 +103,7 @@ def record_fsi(
         Recording properties, e.g. ``{"case": ..., "settings": ..., "versions": ...}``.
     fields
         The final state's geometry (`foilfsi.observers.coupled_run_fields`): the deformed structure
-        surface and the beam's centreline (foil frame), the panels' pressure and the free surface (flow
+        surface and the beam's centerline (foil frame), the panels' pressure and the free surface (flow
         frame, free surface z = 0).
 
     Returns
@@ -143,9 +143,9 @@ def _log_fsi_fields(stream: Any, prefix: str, fields: ModelFields, color: Sequen
         entity = f"{prefix}/structure/surface"
         log_surface_topology(stream, entity, surface.triangles)
         log_surface(stream, entity, surface.deformed, np.linalg.norm(surface.displacement, axis=1))
-    if fields.centreline is not None and fields.centreline_displacement is not None:
-        log_centreline(
-            stream, f"{prefix}/structure/centreline", fields.centreline + fields.centreline_displacement, color
+    if fields.centerline is not None and fields.centerline_displacement is not None:
+        log_centerline(
+            stream, f"{prefix}/structure/centerline", fields.centerline + fields.centerline_displacement, color
         )
     pressure = fields.pressure
     if pressure is not None:

@@ -8,7 +8,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from foilfsi.recording.streams import ITERATION, FloatArray
+from foilfsi.recording.streams import ITERATION
+from foiltools.arrays import FloatArray
 
 __all__ = [
     "read_blueprint_containers",

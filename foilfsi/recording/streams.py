@@ -46,7 +46,7 @@ __all__ = [
     "colormap",
     "column_name",
     "flattened",
-    "log_centreline",
+    "log_centerline",
     "log_distribution",
     "log_face_field",
     "log_history",
@@ -75,7 +75,6 @@ MODEL_COLORS: Mapping[str, tuple[int, int, int]] = {
     "rigid": (120, 120, 120),
 }
 
-FloatArray = NDArray[np.float64]
 
 # viridis, sampled at 9 stops (matplotlib's data); rerun has no colormap for meshes.
 _VIRIDIS = np.array(
@@ -397,7 +396,7 @@ def log_face_field(
     )
 
 
-def log_centreline(
+def log_centerline(
     stream: Any,
     entity: str,
     points: ArrayLike,

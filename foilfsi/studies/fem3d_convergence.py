@@ -4,7 +4,7 @@ The three mesh levels of the case (coarse, medium, fine: a uniform refinement ra
 the chord, across the thickness and along the span) are solved under the three named loads of the
 1D-vs-3D comparison; for the station's vertical displacement and twist the study gives the observed
 order, the Richardson extrapolation and the grid convergence index (Roache 1994, Celik et al. 2008,
-`foiltools.gci`). Each level is factorised once and solves the three loads. The driver
+`foiltools.gci`). Each level is factorized once and solves the three loads. The driver
 (`foilfsi.studies.mesh_convergence`) writes ``fem3d_convergence.json`` and ``fem3d_convergence.png``.
 """
 
@@ -34,7 +34,7 @@ QUANTITIES = (
 @dataclass(frozen=True)
 class Fem3dConvergence:
     """The plan of the study (`foilfsi.studies.mesh_convergence.ConvergencePlan`): the case's three mesh
-    levels, each factorised once and solved under the named loads.
+    levels, each factorized once and solved under the named loads.
     """
 
     name: str = "fem3d"
@@ -46,7 +46,7 @@ class Fem3dConvergence:
         return tuple(MeshLevel)
 
     def solve(self, setup: CaseSetup, level: MeshLevel) -> dict[str, Any]:
-        """Mesh, build and factorise the level, solve every load: the level's station and tip results."""
+        """Mesh, build and factorize the level, solve every load: the level's station and tip results."""
         from fem3d import build_foil_model, foil_mesh
 
         start = time.perf_counter()

@@ -1,12 +1,12 @@
-"""Mesh convergence of the cross-section analysis: every K term and the shear centre per level, GCI.
+"""Mesh convergence of the cross-section analysis: every K term and the shear center per level, GCI.
 
 The levels refine the case's ``[mesh.section]`` settings by the factors in ``factors`` (element sizes
 divided, elements per ply multiplied, `SectionMeshSettings.refined`). Each level records the 6x6
-stiffness about its shear centre (the uncorrected section: the K45 factor is a model correction, not a
-mesh quantity), the shear and tension centres, mass, element count and time. Every quantity gets the
+stiffness about its shear center (the uncorrected section: the K45 factor is a model correction, not a
+mesh quantity), the shear and tension centers, mass, element count and time. Every quantity gets the
 observed order, Richardson extrapolation and grid convergence index of Roache (1994) with the
 skin element size as the representative size (`foiltools.gci`). Coupling terms below 1e-6 of
-sqrt(K_ii K_jj) and centre coordinates below 1e-6 of the chord are symmetry zeros: their values are kept,
+sqrt(K_ii K_jj) and center coordinates below 1e-6 of the chord are symmetry zeros: their values are kept,
 their GCI is not computed. The converged level is the coarsest whose significant terms are all within
 0.2 % of the finest level.
 
@@ -51,7 +51,7 @@ MAIN_TERMS = {
     "K55": ("EI2", "EI2 (vertical bending)"),
     "K66": ("EI3", "EI3 (chordwise bending)"),
     "K45": ("BTC", "bend-twist K45"),
-    "shear_center_x_m": ("x_sc", "shear centre x"),
+    "shear_center_x_m": ("x_sc", "shear center x"),
 }
 
 
@@ -82,7 +82,7 @@ class SectionConvergence:
         return [(factor, setup.section_mesh.refined(factor)) for factor in self.factors]
 
     def solve(self, setup: CaseSetup, level: tuple[float, Any]) -> dict[str, Any]:
-        """Analyse the root section with these mesh settings: sizes, stiffness about the shear centre, centres."""
+        """Analyse the root section with these mesh settings: sizes, stiffness about the shear center, centers."""
         from beam1d.section import analyze, section_from_case
 
         factor, settings = level
@@ -111,7 +111,7 @@ class SectionConvergence:
 
     def series(self, setup: CaseSetup, levels: Sequence[Mapping[str, Any]]) -> dict[str, QuantitySeries]:
         """Every stiffness term (the couplings significant above `NEGLIGIBLE_COUPLING` of the diagonal's
-        geometric mean) and the shear and tension centres (significant above that fraction of the chord).
+        geometric mean) and the shear and tension centers (significant above that fraction of the chord).
         """
         finest = np.asarray(levels[-1]["stiffness"])
         diagonal = np.sqrt(np.abs(np.outer(np.diag(finest), np.diag(finest))))
@@ -142,7 +142,7 @@ class SectionConvergence:
             "case": setup.name,
             "representative_size": "skin_element_size_m",
             "order": list(ORDER_NAMES),
-            "reference_point": "shear centre of each level",
+            "reference_point": "shear center of each level",
             "core_modulus_pa": setup.case.core.e1 if setup.case.core is not None else None,
             "k45_scale": setup.beam.k45_scale,
             "k45_scale_applied": False,  # a mesh study of the section itself; the beam applies the factor
@@ -170,7 +170,7 @@ class SectionConvergence:
         left.legend(fontsize=7, loc="lower left")
         right.set_xlabel("skin element size (mm)")
         right.set_ylabel("f / f_finest")
-        right.set_title(f"{record['case']}: stiffness about the shear centre")
+        right.set_title(f"{record['case']}: stiffness about the shear center")
         right.invert_xaxis()
         for axes in (left, right):
             axes.set_xticks(sizes, [f"{size:.3g}" for size in sizes])
@@ -198,7 +198,7 @@ def run_convergence(
 
 def format_convergence(record: dict[str, Any]) -> str:
     """A plain-text summary: levels, then each significant quantity with order and GCI."""
-    lines = [f"section mesh convergence, case {record['case']} (stiffness about each level's shear centre)"]
+    lines = [f"section mesh convergence, case {record['case']} (stiffness about each level's shear center)"]
     lines.append("  level  skin (mm)  per ply  core (mm)  elements   time (s)")
     for index, level in enumerate(record["levels"]):
         lines.append(
@@ -227,13 +227,13 @@ def format_convergence(record: dict[str, Any]) -> str:
 
 def recording_layout(record: dict[str, Any]) -> ConvergenceLayout:
     """How `foilfsi.recording.record_convergence` shows the study: against the skin element size, the
-    stiffness diagonal, the coupling terms and the centres in three plots, the levels table.
+    stiffness diagonal, the coupling terms and the centers in three plots, the levels table.
     """
     names = {f"K{i}{i}": f"K{i}{i} {label}" for i, label in enumerate(("EA", "GA2", "GA3", "GJ", "EI2", "EI3"), 1)}
     coupling_terms = {name: name for name, i, j in _term_names() if i != j}
     coupling_terms["K45"] = "K45 (bend-twist)"
-    centres = {
-        f"{kind}_center_{axis}_m": f"{kind} centre {axis}" for kind in ("shear", "tension") for axis in ("x", "z")
+    centers = {
+        f"{kind}_center_{axis}_m": f"{kind} center {axis}" for kind in ("shear", "tension") for axis in ("x", "z")
     }
     converged = record["converged_level"]
     verdict = (
@@ -247,7 +247,7 @@ def recording_layout(record: dict[str, Any]) -> ConvergenceLayout:
         groups=(
             QuantityGroup("stiffness diagonal", names),
             QuantityGroup("coupling terms", coupling_terms),
-            QuantityGroup("centres", centres),
+            QuantityGroup("centers", centers),
         ),
         level_rows=tuple(
             {
@@ -262,10 +262,10 @@ def recording_layout(record: dict[str, Any]) -> ConvergenceLayout:
             for index, level in enumerate(record["levels"])
         ),
         notes=(
-            "Stiffness about each level's shear centre, order [F1, F2, F3, M1, M2, M3] (N, N m, N m^2): "
+            "Stiffness about each level's shear center, order [F1, F2, F3, M1, M2, M3] (N, N m, N m^2): "
             "GA2 chordwise and GA3 vertical shear, EI2 vertical and EI3 chordwise bending, "
             f"without the beam's bend-twist factor (k45_scale = {record['k45_scale']:g} is applied by the beam); "
-            "centres in m.",
+            "centers in m.",
             f"Converged level (every significant quantity within {100 * record['converged_tolerance']:g} % of "
             f"the finest): {verdict}.",
         ),

@@ -57,11 +57,11 @@ SCHEMA = "foilfsi-compare/1"
 BEAM, FOIL3D = StructuralModelKind.BEAM, StructuralModelKind.FOIL3D
 
 _SPEEDUP_NOTE = (
-    "the panel method is the same for both models and its factorisation at each angle is shared; total: the "
+    "the panel method is the same for both models and its factorization at each angle is shared; total: the "
     "coupled loops and reference states (the panel method's preparation and the beam-only Archimede solve left "
     "out), which the panel method dominates. structure_solves: the structural solves of the coupled iterations "
     "(and the reference state), each model built once; structure_from_scratch: the same plus building each "
-    "model once (1D: section analysis, beam, panel cutting; 3D: mesh, assembly, factorisation, IDW/RBF)"
+    "model once (1D: section analysis, beam, panel cutting; 3D: mesh, assembly, factorization, IDW/RBF)"
 )
 
 

@@ -121,13 +121,13 @@ def plot_bend_twist(record: Mapping[str, Any], path: str | Path) -> Path:
     keep = np.isfinite(w) & np.isfinite(t)
     w, t = w[keep], t[keep]
     if w.size:
-        centre_w, centre_t = float(w.mean()), float(t.mean())
+        center_w, center_t = float(w.mean()), float(t.mean())
         grid = np.linspace(w.min(), w.max(), 2)
         for key, slope in record["paper"].items():
             color, line = _PAPER_STYLES[key]
             axes.plot(
                 1e3 * grid,
-                centre_t + float(slope) * (grid - centre_w),
+                center_t + float(slope) * (grid - center_w),
                 line,
                 color=color,
                 lw=1.0,

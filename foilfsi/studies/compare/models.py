@@ -1,7 +1,7 @@
 """The model runs of a comparison, with what one study reuses between them.
 
 `ModelCache` keeps, per case, the beam's section stage, each built model (the 3D model is meshed,
-assembled and factorised once per mesh level), each model prepared for coupling, and the panel
+assembled and factorized once per mesh level), each model prepared for coupling, and the panel
 method of the latest condition (shared by both models at one angle). It asks the structural-model
 families (`foilfsi.structural_models.family`) for everything model-specific, and times each part so
 that the speed-ups can be stated both for one more load on a built model and from scratch.
@@ -83,10 +83,10 @@ class ModelCache:
     # --- the coupled runs -----------------------------------------------------------------------
 
     def fluid(self, setup: CaseSetup, condition: Any) -> tuple[Any, bool]:
-        """The panel method at a condition, and whether it was already prepared (hence factorised).
+        """The panel method at a condition, and whether it was already prepared (hence factorized).
 
         One `bem.FlowSolver` serves both models at one condition (the second model's first solve
-        re-uses the first's factorisation as a GMRES preconditioner), and the free-surface panels'
+        re-uses the first's factorization as a GMRES preconditioner), and the free-surface panels'
         self-influence, which depends on the grid only, is computed once per case and shared by all
         angles. Only the latest condition is kept (an LU of the default case holds about 330 MB).
         """
@@ -97,7 +97,7 @@ class ModelCache:
         key = (setup.name, setup.bem, setup.free_surface, condition.speed, condition.alpha_deg, condition.depth)
         if self._fluid is not None and self._fluid[0] == key:
             return self._fluid[1], True
-        self._fluid = None  # release the previous factorisation first
+        self._fluid = None  # release the previous factorization first
         problem = flow_problem(setup, condition)
         grid = problem.free_surface_grid
         influence = None
@@ -149,7 +149,7 @@ class ModelCache:
 
         condition = setup.case.conditions.condition(setup.case.foil.chord, speed, float(alpha), depth_ratio)
         start = time.perf_counter()
-        shared, factorised = self.fluid(setup, condition)
+        shared, factorized = self.fluid(setup, condition)
         fluid = ObservedFluid(shared, keep=keep_fields)
         fluid_time = time.perf_counter() - start
         start = time.perf_counter()
@@ -169,6 +169,6 @@ class ModelCache:
             + float(result.time_s["reference"]),
         )
         if not keep_fields:
-            return FsiOutcome(result, timings, factorised)
+            return FsiOutcome(result, timings, factorized)
         fields, spanwise = coupled_run_fields(setup, structure, fluid, result.iterations, level)
-        return FsiOutcome(result, timings, factorised, fields, spanwise)
+        return FsiOutcome(result, timings, factorized, fields, spanwise)

@@ -78,15 +78,15 @@ class SectionStation:
     properties: Any
 
     def as_record(self) -> dict[str, Any]:
-        """The stiffness and compliance about the shear centre, the centres, mass, area and time."""
+        """The stiffness and compliance about the shear center, the centers, mass, area and time."""
         properties = self.properties
-        centre = properties.shear_center
+        center = properties.shear_center
         return {
             "y_m": self.y,
-            "stiffness": properties.stiffness_about(centre),
-            "compliance": properties.compliance_about(centre),
+            "stiffness": properties.stiffness_about(center),
+            "compliance": properties.compliance_about(center),
             "stiffness_about_origin": properties.stiffness,
-            "shear_center_m": centre,
+            "shear_center_m": center,
             "tension_center_m": properties.tension_center,
             "mass_center_m": properties.mass_center,
             "mass_per_length_kg_m": properties.mass_per_length,
@@ -167,10 +167,10 @@ class FsiTimings:
     ----------
     prepare_fluid
         Getting the panel method at the condition (shared by both models at one angle: only the first
-        pays the factorisation).
+        pays the factorization).
     prepare_structure_cached, prepare_structure_first
         Getting the prepared structure this time (cached after the first angle) and preparing it the
-        first time (its transfers; the 3D model's mesh, assembly and factorisation).
+        first time (its transfers; the 3D model's mesh, assembly and factorization).
     structure_setup
         What the structure costs from nothing: building the model (the beam's section stage included)
         and its transfers to the panels.
@@ -206,7 +206,7 @@ class FsiOutcome:
     timings
         Its preparation and structural times.
     flow_solver_shared
-        The panel method was already factorised at this condition (by the other model's run).
+        The panel method was already factorized at this condition (by the other model's run).
     fields, spanwise
         Every iteration's fields and the converged spanwise curves, when they were kept (the featured
         angle); else empty and None.

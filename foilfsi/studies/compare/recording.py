@@ -4,10 +4,10 @@ Entity tree (foil frame, z up)::
 
     /structure/<load>/3d/skin              Mesh3D, deformed, coloured by |u| (static)
     /structure/<load>/1d/surface           reconstructed surface, same colour range
-    /structure/<load>/1d/centreline        deformed beam reference line (+ /nodes)
+    /structure/<load>/1d/centerline        deformed beam reference line (+ /nodes)
     /structure/<load>/spanwise/vertical_displacement_mm/{1d,3d}   BarChart against y (m)
     /structure/<load>/spanwise/twist_deg/{1d,3d}
-    /fsi/<model>/structure/{skin|surface,centreline}   featured angle, every iteration (foil frame)
+    /fsi/<model>/structure/{skin|surface,centerline}   featured angle, every iteration (foil frame)
     /fsi/<model>/flow/pressure             BEM pressure on the deformed panels, every iteration (Pa per
                                             panel; flow frame: free surface z = 0, foil pitched, immersed)
     /fsi/<model>/flow/free_surface         free-surface elevation of the last solve (m per panel)
@@ -143,7 +143,7 @@ def log_model_fields(
     flow_prefix: str | None = None,
     pressure_range: tuple[float, float] = (-1.0, 1.0),
 ) -> None:
-    """Log a model's surface (topology once) and centreline; with ``flow_prefix`` also the panels'
+    """Log a model's surface (topology once) and centerline; with ``flow_prefix`` also the panels'
     pressure, at every kept FSI iteration (on the ``iteration`` timeline) or once.
     """
     color = recording.MODEL_COLORS[kind.value]
@@ -151,9 +151,9 @@ def log_model_fields(
     surface_entity = f"{prefix}/{family(kind).surface_name}"
     if fields.surface is not None:
         recording.log_surface_topology(stream, surface_entity, fields.surface.triangles)
-    if fields.centreline is not None:
-        recording.log_centreline(
-            stream, f"{prefix}/centreline_undeformed", fields.centreline, (150, 150, 150), static=True
+    if fields.centerline is not None:
+        recording.log_centerline(
+            stream, f"{prefix}/centerline_undeformed", fields.centerline, (150, 150, 150), static=True
         )
     for k, (iteration, snapshot) in enumerate(snapshots):
         if iteration is not None:
@@ -168,11 +168,11 @@ def log_model_fields(
                 value_range,
                 static=static,
             )
-        if snapshot.centreline is not None and snapshot.centreline_displacement is not None:
-            recording.log_centreline(
+        if snapshot.centerline is not None and snapshot.centerline_displacement is not None:
+            recording.log_centerline(
                 stream,
-                f"{prefix}/centreline",
-                snapshot.centreline + snapshot.centreline_displacement,
+                f"{prefix}/centerline",
+                snapshot.centerline + snapshot.centerline_displacement,
                 color,
                 static=static,
             )

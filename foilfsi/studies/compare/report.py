@@ -92,7 +92,7 @@ def _fsi_lines(comparison: Comparison) -> list[str]:
         *(_fsi_row(row) for row in fsi.rows),
         "",
         "Times are the coupled loop and the reference state of each run (the panel method, the same for both "
-        "models, is factorised once per angle and shared; it dominates these times).",
+        "models, is factorized once per angle and shared; it dominates these times).",
     ]
     only_beam = sorted(set(fsi.series.beam.alpha_deg) - {row.alpha_deg for row in fsi.rows})
     if only_beam:

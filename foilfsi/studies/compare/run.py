@@ -3,7 +3,7 @@
 run -> analyse -> render. Stages (each finished stage's record is written at once to ``OUT/stages/``,
 so an interrupted run loses no finished result):
 
-1. section analysis (the beam's 6x6 stiffness, shear, tension and mass centres);
+1. section analysis (the beam's 6x6 stiffness, shear, tension and mass centers);
 2. both structural models under the named load cases (``reference``, ``tip-force:100@0.25``,
    ``tip-torque:5``), with VTU files;
 3. FSI with both models at the seed paper's validation condition (§4.3: h/c = 2.76, U = 0.8 m/s,
@@ -154,7 +154,7 @@ def run_outcomes(
             per_model[kind] = outcome
         structure[load.name] = PerModel.of(per_model.__getitem__)
 
-    # angle by angle, the beam first: both models share the panel method's factorisation at one angle
+    # angle by angle, the beam first: both models share the panel method's factorization at one angle
     flow_setup = coarse_flow(setup) if settings.coarse_flow else setup
     fsi: dict[StructuralModelKind, dict[float, FsiOutcome]] = {kind: {} for kind in MODELS}
     for alpha in sorted(set(settings.alphas_1d) | set(settings.alphas_3d)):

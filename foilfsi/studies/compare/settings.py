@@ -106,7 +106,7 @@ def compare_settings(
         budget = (
             f"default: 3D mesh '{level.value}', the case's panel meshes; FSI at all {len(chosen_1d)} angles with the "
             f"beam and every other angle ({len(chosen_3d)}) with the 3D model, both models sharing the panel "
-            "method's factorisation at each angle (target < 15 min on 2 cores)"
+            "method's factorization at each angle (target < 15 min on 2 cores)"
         )
     return CompareSettings(
         loads=tuple(parse_load(name) for name in (loads or COMPARE_LOADS)),

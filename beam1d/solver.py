@@ -21,7 +21,6 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
-from numpy.typing import NDArray
 
 from beam1d.elements import (
     assemble_matrix,
@@ -39,6 +38,7 @@ from beam1d.loads import BeamLoads
 from beam1d.model import DOFS_PER_NODE, BeamModel
 from beam1d.rotations import exp_map, hat, log_map
 from beam1d.settings import BeamSettings
+from foiltools.arrays import FloatArray
 from foiltools.errors import ConvergenceError, InputError
 
 __all__ = [
@@ -49,8 +49,6 @@ __all__ = [
     "solve_linear",
     "solve_nonlinear",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 class Kinematics(enum.Enum):

@@ -62,6 +62,7 @@ from beam1d.section.mesh import ElementGroup, ElementKind, SectionMesh, global_s
 from beam1d.section.model import Section
 from beam1d.settings import SectionMeshSettings
 from foiltools import gmsh_session
+from foiltools.arrays import FloatArray, IntArray
 from foiltools.errors import InputError
 from hydrofoil.case import Skin
 from hydrofoil.geometry import polygon_properties
@@ -70,8 +71,6 @@ from hydrofoil.materials import OrthotropicMaterial
 
 __all__ = ["CORE_AXES", "SectionMeshEstimate", "estimate_section_mesh", "mesh_section"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 #: material axes of the core (columns, global components): 1 = +y (beam axis), 2 = -x, 3 = +z
 CORE_AXES = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
@@ -866,7 +865,7 @@ def _assembled(parts: list[_Part]) -> tuple[FloatArray, tuple[ElementGroup, ...]
     groups = []
     for kind, connectivity, blocks in (
         (ElementKind.QUAD4, renumber[quad_connectivity], quadrilaterals),
-        (ElementKind.TRIANGLE3, renumber[triangle_connectivity], triangles),
+        (ElementKind.TRI3, renumber[triangle_connectivity], triangles),
     ):
         if len(connectivity):
             groups.append(

@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from bem.settings import BemSettings, FreeSurfaceSettings
+from foiltools.arrays import FloatArray, IntArray
 from foiltools.errors import InputError
 
 if TYPE_CHECKING:  # scipy.sparse is imported where a matrix is built
@@ -36,8 +37,6 @@ __all__ = [
     "wake_mesh",
 ]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 # Panels whose area is below this fraction of their diameter squared are "collapsed".
 _COLLAPSED_AREA_RATIO = 1.0e-10
@@ -121,7 +120,7 @@ class PanelMesh:
 
     Attributes
     ----------
-    centres : (np, 3)
+    centers : (np, 3)
         Area centroids (collocation points), m.
     normals : (np, 3)
         Unit normals, from the cross product of the diagonals.
@@ -144,7 +143,7 @@ class PanelMesh:
     trailing_edge: TrailingEdge | None = None
     feature_edges: IntArray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
     name: str = "mesh"
-    centres: FloatArray = field(init=False, repr=False, compare=False)
+    centers: FloatArray = field(init=False, repr=False, compare=False)
     normals: FloatArray = field(init=False, repr=False, compare=False)
     areas: FloatArray = field(init=False, repr=False, compare=False)
     diameters: FloatArray = field(init=False, repr=False, compare=False)
@@ -215,8 +214,8 @@ class PanelMesh:
         total = area_first + area_second
         centroid_first = (corners[:, 0] + corners[:, 1] + corners[:, 2]) / 3.0
         centroid_second = (corners[:, 0] + corners[:, 2] + corners[:, 3]) / 3.0
-        centres = (area_first[:, None] * centroid_first + area_second[:, None] * centroid_second) / total[:, None]
-        object.__setattr__(self, "centres", _readonly(centres))
+        centers = (area_first[:, None] * centroid_first + area_second[:, None] * centroid_second) / total[:, None]
+        object.__setattr__(self, "centers", _readonly(centers))
         object.__setattr__(self, "normals", _readonly(normals))
         object.__setattr__(self, "areas", _readonly(0.5 * double_area))
         object.__setattr__(self, "diameters", _readonly(diameters))
@@ -238,7 +237,7 @@ class PanelMesh:
     @property
     def enclosed_volume(self) -> float:
         """Signed volume (divergence theorem, positive for outward normals of a closed surface), m^3."""
-        return float(np.sum(np.einsum("ij,ij->i", self.centres, self.normals) * self.areas) / 3.0)
+        return float(np.sum(np.einsum("ij,ij->i", self.centers, self.normals) * self.areas) / 3.0)
 
     def deformed(self, vertices: ArrayLike) -> PanelMesh:
         """The same panels on new vertex positions (nv, 3) (same topology, trailing edge and features)."""
@@ -522,12 +521,12 @@ class FreeSurfaceGrid:
         return len(self.x_edges) - 1, len(self.y_edges) - 1
 
     @property
-    def x_centres(self) -> FloatArray:
+    def x_centers(self) -> FloatArray:
         """Streamwise collocation coordinates (nx,), m."""
         return 0.5 * (self.x_edges[1:] + self.x_edges[:-1])
 
     @property
-    def y_centres(self) -> FloatArray:
+    def y_centers(self) -> FloatArray:
         """Spanwise collocation coordinates (ny,), m."""
         return 0.5 * (self.y_edges[1:] + self.y_edges[:-1])
 
@@ -544,7 +543,7 @@ class FreeSurfaceGrid:
         spurious upstream waves.)
         """
         nx, _ = self.shape
-        xc = self.x_centres
+        xc = self.x_centers
         first = xc[1] - xc[0]
         extended = np.concatenate([xc[0] - first * np.arange(3, 0, -1), xc])  # ghost points upstream
         weights = np.zeros((nx, 4))
@@ -571,7 +570,7 @@ class FreeSurfaceGrid:
         """d/dx of panel values (N_F,) along the rows (second-order central, one-sided at the ends)."""
         nx, ny = self.shape
         grid: FloatArray = np.asarray(values, dtype=float).reshape(ny, nx)  # one axis: one derivative back
-        return np.gradient(grid, self.x_centres, axis=1, edge_order=2).reshape(-1)
+        return np.gradient(grid, self.x_centers, axis=1, edge_order=2).reshape(-1)
 
 
 def _second_derivative_weights(offsets: FloatArray) -> FloatArray:
@@ -594,7 +593,7 @@ def free_surface_grid(
     on z = 0.
 
     It extends ``upstream_chords`` ahead of the leading edge and ``downstream_chords`` behind the
-    trailing edge (of ``foil`` when given, else of the foil frame), over ``width_spans`` spans centred
+    trailing edge (of ``foil`` when given, else of the foil frame), over ``width_spans`` spans centered
     on mid-span.
 
     Warns
@@ -640,7 +639,7 @@ def check_wave_resolution(grid: FreeSurfaceGrid, speed: float, gravity: float, m
 # --- closed test bodies ---------------------------------------------------------------------------
 
 
-def sphere_mesh(radius: float = 1.0, panels_per_edge: int = 18, centre: ArrayLike = (0.0, 0.0, 0.0)) -> PanelMesh:
+def sphere_mesh(radius: float = 1.0, panels_per_edge: int = 18, center: ArrayLike = (0.0, 0.0, 0.0)) -> PanelMesh:
     """A cube-sphere: 6 * panels_per_edge^2 near-uniform quads (equiangular gnomonic mapping), outward normals."""
     n = int(panels_per_edge)
     if n < 2:
@@ -677,7 +676,7 @@ def sphere_mesh(radius: float = 1.0, panels_per_edge: int = 18, centre: ArrayLik
     normal = np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 1])
     inward = np.einsum("ij,ij->i", normal, corners.mean(axis=1)) < 0
     quads[inward] = quads[inward][:, ::-1]
-    return PanelMesh(radius * vertices + np.asarray(centre, dtype=float), quads, name="sphere")
+    return PanelMesh(radius * vertices + np.asarray(center, dtype=float), quads, name="sphere")
 
 
 def spheroid_mesh(semi_axis: float, radius: float, n_axial: int = 40, n_around: int = 32) -> PanelMesh:
