@@ -26,41 +26,38 @@ def main(argv: list[str] | None = None) -> dict:
     start = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="foilfsi-suite-") as folder:
         with StageProgress(suite.stage_count(quick=arguments.quick), "benchmark compare") as progress:
-            data = suite.run_suite(folder, quick=arguments.quick, progress=progress, record=False)
-    for name, result in data["cases"].items():
-        for load, entry in result["structure"].items():
-            values = entry["values"]
+            run = suite.run_suite(folder, quick=arguments.quick, progress=progress, record=False)
+    for case in run.result.cases:
+        name = case.name
+        for entry in case.structure:
             report.add_case(
-                f"{name} {load} station displacement",
-                values["station_vertical_displacement_m"]["1d"],
-                values["station_vertical_displacement_m"]["3d"],
+                f"{name} {entry.load} station displacement",
+                entry.station_vertical_displacement.beam,
+                entry.station_vertical_displacement.foil,
                 "m",
             )
             report.add_case(
-                f"{name} {load} station twist",
-                values["station_twist_deg"]["1d"],
-                values["station_twist_deg"]["3d"],
-                "deg",
+                f"{name} {entry.load} station twist", entry.station_twist_deg.beam, entry.station_twist_deg.foil, "deg"
             )
-            report.ratios[f"{name} {load} time 3d/1d"] = entry["speedup"]
-        for row in result["fsi"]["common_angles"]:
+            report.ratios[f"{name} {entry.load} time 3d/1d"] = entry.speedup
+        for row in case.fsi.rows:
             report.add_case(
-                f"{name} FSI alpha {row['alpha_deg']:+g} station displacement",
-                row["vertical_displacement_m"]["1d"],
-                row["vertical_displacement_m"]["3d"],
+                f"{name} FSI alpha {row.alpha_deg:+g} station displacement",
+                row.vertical_displacement.beam,
+                row.vertical_displacement.foil,
                 "m",
             )
-            report.ratios[f"{name} FSI time 3d/1d"] = row["speedup"]
-        measures = result["verdict"]["measures"]
+            report.ratios[f"{name} FSI time 3d/1d"] = row.speedup
+        measures = case.verdict.measures
         for quantity in ("vertical_displacement", "twist"):
-            report.ratios[f"{name} structure {quantity} difference over the largest response"] = measures["structure"][
+            report.ratios[f"{name} structure {quantity} difference over the largest response"] = measures.structure[
                 quantity
             ][0]
-            report.ratios[f"{name} FSI {quantity} difference (floored relative)"] = measures["fsi"][quantity]
-        report.time_s[name] = result["time_s"]
+            report.ratios[f"{name} FSI {quantity} difference (floored relative)"] = measures.fsi[quantity]
+        report.time_s[name] = case.time_s
     report.time_s["total"] = time.perf_counter() - start
-    report.extra["summary"] = data["summary"]
-    print(suite.format_suite(data | {"files": {}}))
+    report.extra["summary"] = run.result.summary()
+    print(suite.format_suite(run.result, {}, run.wall_time_s))
     return report.emit()
 
 

@@ -213,3 +213,28 @@ def test_ruff_lint_clean() -> None:
     command = [str(ruff)] if ruff.exists() else [sys.executable, "-m", "ruff"]
     result = subprocess.run([*command, "check", "--quiet", str(ROOT)], capture_output=True, text=True)
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_every_imported_name_exists() -> None:
+    """Every ``from MODULE import NAME`` of the packages, benchmarks and examples, lazy ones included,
+    names something the module has: a renamed function breaks here, not in a benchmark run weeks later."""
+    import importlib
+
+    missing = []
+    folders = [*PACKAGES, "benchmarks", "docs/examples"]
+    for folder in folders:
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            tree = ast.parse(path.read_text(encoding="utf-8"))
+            for node in ast.walk(tree):
+                if not isinstance(node, ast.ImportFrom) or node.level or node.module is None:
+                    continue
+                if node.module.split(".")[0] not in (*PACKAGES, "benchmarks"):
+                    continue
+                module = importlib.import_module(node.module)
+                for alias in node.names:
+                    if alias.name != "*" and not hasattr(module, alias.name):
+                        try:
+                            importlib.import_module(f"{node.module}.{alias.name}")
+                        except ModuleNotFoundError:
+                            missing.append(f"{path.relative_to(ROOT)}:{node.lineno} {node.module}.{alias.name}")
+    assert not missing, "\n".join(missing)
