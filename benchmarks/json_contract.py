@@ -32,7 +32,7 @@ import re
 import subprocess
 import sys
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -41,25 +41,54 @@ IGNORED = re.compile(
     r"(^|\.)(time_s|wall_time_s|compute_wall_time_s|times?|durations?|speedup\w*|\w*_speedup\w*|speed_up\w*|ratios|"
     r"peak_memory_mb|memory\w*|versions|git_commit|foilfsi_version|out|files|figures_files|summary_csv|"
     r"figures|path|paths|vtu|recording|source|started_at|finished_at|worker|attempts|pid|host|engine|"
-    r"local_directory|execution|budget|timings?|time_breakdown\w*|\w*peak_memory\w*|\w*(?<!_m)_s|\w*_time\w*|\w*_s_per_\w*|\w*per_minute\w*|key)(\.|\[|$)"
+    r"local_directory|execution|budget|timings?|seconds|time_breakdown\w*|\w*peak_memory\w*|\w*(?<!_m)_s|\w*_time\w*|\w*_s_per_\w*|\w*per_minute\w*|key)(\.|\[|$)"
 )
 
 
-# Changes made on purpose, each with its before and after values and why; `diff` lists them apart.
-DELIBERATE = (
+# Changes made on purpose, each a key pattern, a test of the before and after values and why; `diff`
+# lists them apart.
+def _respelled(before: Any, after: Any) -> bool:
+    return isinstance(before, str) and before.replace("centre", "center").replace("factoris", "factoriz") == after
+
+
+def _same_but_timings(before: Any, after: Any) -> bool:
+    def masked(text: str) -> str:
+        return re.sub(r"\d+(\.\d+)?", "#", text).replace("mesh/assemble/solve", "build/solve")
+
+    return isinstance(before, str) and isinstance(after, str) and masked(before) == masked(after)
+
+
+DELIBERATE: tuple[tuple[re.Pattern[str], Callable[[Any, Any], bool], str], ...] = (
     (
         re.compile(r"(^|\.)n_dofs\.1d$|\.records\.1d\.n_dofs$"),
-        246,
-        240,
+        lambda before, after: (before, after) == (246, 240),
         "issue 15: compare counted the beam's DOFs with the clamped root's 6 (structure and the 3D model count the "
         "free ones); one record builder per model now gives 240 everywhere",
+    ),
+    (re.compile(r"."), _respelled, "issue 15: one spelling, center and factorize"),
+    (
+        re.compile(r"(^|\.)function$"),
+        lambda before, after: isinstance(before, str) and before.replace("coupling.sweeps", "foilfsi.sweeps") == after,
+        "issue 15: the sweeps moved to the application package foilfsi",
+    ),
+    (
+        re.compile(r"(^|\.)notes\[\d+\]$"),
+        _same_but_timings,
+        "a timing in a note's text (and the beam's stages renamed)",
+    ),
+    (
+        re.compile(r"^cases\[\d+\]\.value$"),
+        lambda before, after: (
+            isinstance(before, float) and isinstance(after, float) and max(abs(before), abs(after)) < 1e-6
+        ),
+        "a measured round-off below 1e-6 (e.g. the sweep's serial against parallel runs): it varies run to run",
     ),
 )
 
 
 def _deliberate(key: str, before: Any, after: Any) -> str | None:
-    for pattern, old, new, reason in DELIBERATE:
-        if pattern.search(key) and before == old and after == new:
+    for pattern, changed_on_purpose, reason in DELIBERATE:
+        if pattern.search(key) and changed_on_purpose(before, after):
             return reason
     return None
 
